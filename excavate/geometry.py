@@ -1,0 +1,208 @@
+"""SE(3) helpers: the pose difference ``d`` and integration ``int`` operators of the paper.
+
+Conventions (``docs/method.md``, which follows ``shared/notes/method.md``):
+
+* A pose is a 4x4 homogeneous matrix ``T = (R, p)`` in the world frame (z up).
+* ``pose_diff(T_to, T_from)`` is the paper's d(T', T) with one sense for both parts, "from T to T'",
+  ordered translation first: ``[p' - p, log(R' R^T)v]`` = ``[x, y, z, rx, ry, rz]``.
+* ``pose_int(T, psi)`` is the paper's int(T, psi) = ``(exp(psi_rot^) R, p + psi_pos)`` so that
+  ``pose_int(T, pose_diff(T2, T)) == T2`` exactly (up to floating point).
+* Orientation from angles: ``R = Rz(yaw) . Ry(pitch) . Rx(roll)`` (the paper's R_prim).
+
+The functions are written with scalar ``math`` on 3x3 blocks because they run inside the 500 Hz
+control step, where numpy's per-call overhead on tiny arrays dominates.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+__all__ = [
+    "rot_x",
+    "rot_y",
+    "rot_z",
+    "rpy_to_matrix",
+    "matrix_to_rpy",
+    "so3_exp",
+    "so3_log",
+    "make_pose",
+    "pose_from_xyz_rpy",
+    "pose_from_xyz_rotvec",
+    "pose_to_xyz_rotvec",
+    "pose_diff",
+    "pose_int",
+]
+
+_EPS_SMALL = 1e-8
+
+
+def rot_x(angle_rad: float) -> np.ndarray:
+    """Rotation matrix about the x axis (roll)."""
+    c, s = math.cos(angle_rad), math.sin(angle_rad)
+    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+
+
+def rot_y(angle_rad: float) -> np.ndarray:
+    """Rotation matrix about the y axis (pitch). Positive pitch turns +x towards -z."""
+    c, s = math.cos(angle_rad), math.sin(angle_rad)
+    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+
+
+def rot_z(angle_rad: float) -> np.ndarray:
+    """Rotation matrix about the z axis (yaw)."""
+    c, s = math.cos(angle_rad), math.sin(angle_rad)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def rpy_to_matrix(roll_rad: float, pitch_rad: float, yaw_rad: float) -> np.ndarray:
+    """R = Rz(yaw) . Ry(pitch) . Rx(roll), the paper's R_prim (eq. after the dive primitive)."""
+    cr, sr = math.cos(roll_rad), math.sin(roll_rad)
+    cp, sp = math.cos(pitch_rad), math.sin(pitch_rad)
+    cy, sy = math.cos(yaw_rad), math.sin(yaw_rad)
+    return np.array(
+        [
+            [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+            [-sp, cp * sr, cp * cr],
+        ]
+    )
+
+
+def matrix_to_rpy(R: np.ndarray) -> tuple[float, float, float]:
+    """Inverse of :func:`rpy_to_matrix`: (roll, pitch, yaw) with pitch in [-pi/2, pi/2].
+
+    Args:
+        R: 3x3 rotation matrix.
+
+    Returns:
+        (roll_rad, pitch_rad, yaw_rad). At the gimbal lock (|pitch| = pi/2) roll is set to 0.
+    """
+    sp = -float(R[2, 0])
+    sp = max(-1.0, min(1.0, sp))
+    pitch = math.asin(sp)
+    if abs(sp) < 1.0 - 1e-12:
+        roll = math.atan2(float(R[2, 1]), float(R[2, 2]))
+        yaw = math.atan2(float(R[1, 0]), float(R[0, 0]))
+    else:  # gimbal lock: only yaw - sign*roll is defined
+        roll = 0.0
+        yaw = math.atan2(-float(R[0, 1]), float(R[1, 1]))
+    return roll, pitch, yaw
+
+
+def so3_exp(w: np.ndarray) -> np.ndarray:
+    """Rotation matrix of the rotation vector ``w`` (axis * angle), Rodrigues' formula."""
+    wx, wy, wz = float(w[0]), float(w[1]), float(w[2])
+    theta2 = wx * wx + wy * wy + wz * wz
+    if theta2 < _EPS_SMALL:
+        # Taylor expansion: A = 1 - t^2/6, B = 1/2 - t^2/24
+        a = 1.0 - theta2 / 6.0
+        b = 0.5 - theta2 / 24.0
+    else:
+        theta = math.sqrt(theta2)
+        a = math.sin(theta) / theta
+        b = (1.0 - math.cos(theta)) / theta2
+    return np.array(
+        [
+            [1.0 - b * (wy * wy + wz * wz), b * wx * wy - a * wz, b * wx * wz + a * wy],
+            [b * wx * wy + a * wz, 1.0 - b * (wx * wx + wz * wz), b * wy * wz - a * wx],
+            [b * wx * wz - a * wy, b * wy * wz + a * wx, 1.0 - b * (wx * wx + wy * wy)],
+        ]
+    )
+
+
+def so3_log(R: np.ndarray) -> np.ndarray:
+    """Rotation vector (axis * angle, angle in [0, pi]) of the rotation matrix ``R``.
+
+    Stable near 0 (first-order expansion) and near pi (axis from the symmetric part).
+    """
+    r00, r01, r02 = float(R[0, 0]), float(R[0, 1]), float(R[0, 2])
+    r10, r11, r12 = float(R[1, 0]), float(R[1, 1]), float(R[1, 2])
+    r20, r21, r22 = float(R[2, 0]), float(R[2, 1]), float(R[2, 2])
+    cos_t = max(-1.0, min(1.0, 0.5 * (r00 + r11 + r22 - 1.0)))
+    vx, vy, vz = r21 - r12, r02 - r20, r10 - r01  # 2 sin(theta) * axis
+    sin_t = 0.5 * math.sqrt(vx * vx + vy * vy + vz * vz)
+    theta = math.atan2(sin_t, cos_t)
+    if theta < 1e-6:
+        k = 0.5 + theta * theta / 12.0  # theta / (2 sin theta), Taylor
+        return np.array([k * vx, k * vy, k * vz])
+    if math.pi - theta > 1e-4:
+        k = theta / (2.0 * sin_t)
+        return np.array([k * vx, k * vy, k * vz])
+    # Near pi the antisymmetric part vanishes; use the symmetric part instead:
+    # (R + R^T)/2 = cos(t) I + (1 - cos(t)) a a^T, so a a^T = (S - cos(t) I) / (1 - cos(t)).
+    S = np.array([[r00, r01, r02], [r10, r11, r12], [r20, r21, r22]])
+    S = 0.5 * (S + S.T)
+    aat = (S - cos_t * np.eye(3)) / (1.0 - cos_t)
+    i = int(np.argmax(np.diag(aat)))
+    axis = aat[:, i] / math.sqrt(max(aat[i, i], 1e-300))
+    axis = axis / np.linalg.norm(axis)
+    if axis[0] * vx + axis[1] * vy + axis[2] * vz < 0.0:  # sign from the remaining sin(t) part
+        axis = -axis
+    return axis * theta
+
+
+def make_pose(R: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """4x4 homogeneous pose from a 3x3 rotation and a 3-vector position."""
+    T = np.eye(4)
+    T[:3, :3] = R
+    T[:3, 3] = p
+    return T
+
+
+def pose_from_xyz_rpy(xyz: np.ndarray, roll_rad: float, pitch_rad: float, yaw_rad: float) -> np.ndarray:
+    """Pose from a position and roll/pitch/yaw with R = Rz(yaw) Ry(pitch) Rx(roll)."""
+    return make_pose(rpy_to_matrix(roll_rad, pitch_rad, yaw_rad), np.asarray(xyz, dtype=float))
+
+
+def pose_from_xyz_rotvec(v: np.ndarray) -> np.ndarray:
+    """Pose from the UR-style 6-vector [x, y, z, rx, ry, rz] (rotation vector)."""
+    v = np.asarray(v, dtype=float)
+    return make_pose(so3_exp(v[3:6]), v[0:3])
+
+
+def pose_to_xyz_rotvec(T: np.ndarray) -> np.ndarray:
+    """UR-style 6-vector [x, y, z, rx, ry, rz] of a pose (as ur_rtde sends and receives)."""
+    out = np.empty(6)
+    out[0:3] = T[:3, 3]
+    out[3:6] = so3_log(T[:3, :3])
+    return out
+
+
+def pose_diff(T_to: np.ndarray, T_from: np.ndarray) -> np.ndarray:
+    """The paper's d(T', T): difference from ``T_from`` to ``T_to`` in the world frame.
+
+    Implements the pose-difference operator of the RAIC section, as corrected in method.md:
+    ``d(T', T) = [p' - p, log(R' R^T)v]`` (translation first, both parts "from T to T'").
+
+    Args:
+        T_to: 4x4 pose T'.
+        T_from: 4x4 pose T.
+
+    Returns:
+        ndarray(6) ordered [x, y, z, rx, ry, rz].
+    """
+    out = np.empty(6)
+    out[0:3] = T_to[:3, 3] - T_from[:3, 3]
+    out[3:6] = so3_log(T_to[:3, :3] @ T_from[:3, :3].T)
+    return out
+
+
+def pose_int(T: np.ndarray, psi: np.ndarray) -> np.ndarray:
+    """The paper's int(T, psi): apply a world-frame difference vector to a pose.
+
+    ``int(T, psi) = (exp(psi_rot^) R, p + psi_pos)``, the exact inverse of :func:`pose_diff`:
+    ``pose_int(T, pose_diff(T2, T)) == T2``.
+
+    Args:
+        T: 4x4 pose.
+        psi: ndarray(6) ordered [x, y, z, rx, ry, rz].
+
+    Returns:
+        ndarray(4, 4), a new pose.
+    """
+    out = np.eye(4)
+    out[:3, :3] = so3_exp(psi[3:6]) @ T[:3, :3]
+    out[:3, 3] = T[:3, 3] + psi[0:3]
+    return out
