@@ -86,6 +86,7 @@ class ScoopRecord:
     phase_start_s: dict[str, float]
     primitives: dict[str, float]
     grid_point: dict[str, Any] = field(default_factory=dict)
+    method: str = ""
     pstop_phase: str | None = None
     pstop_time_s: float | None = None
     pstop_wrench: list[float] | None = None

@@ -133,6 +133,11 @@ class Condition(Setup):
 
     name: str = Field(min_length=1, max_length=120, pattern=r"^[A-Za-z0-9_.=\-+]+$")
     description: str = ""
+    method: str | None = Field(
+        None, max_length=80, description="What a report row calls this condition (default: its name); "
+        "conditions of one method on several terrains share it."
+    )
+    trials: int | None = Field(None, ge=1, le=10000, description="Scoops of this condition (default: the experiment's trials).")
     grid_point: dict[str, Any] = Field(
         default_factory=dict, description="Filled in by the grid expansion: the swept fields and their values."
     )

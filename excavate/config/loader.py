@@ -25,6 +25,7 @@ from typing import Any
 import yaml
 from pydantic import BaseModel, ValidationError
 
+from excavate.config.angles import parse_angle_expression
 from excavate.config.experiment import Condition, Experiment, ImpedanceConfig, RAICConfig, Setup
 from excavate.config.sim import SimBackendConfig
 from excavate.config.terrain import PRESET_DIR, TerrainPreset, preset_names
@@ -132,11 +133,15 @@ def validate_raw(
         merged = _merge_setup(base_setup, spec.overrides)
         merged.update(name=spec.name, description=spec.description, grid_point=spec.grid_point)
         try:
-            conditions.append(Condition.model_validate(merged))
+            condition = Condition.model_validate(merged)
         except ValidationError as exc:
             problems += [
                 _locate(p, spec, lines, file) for p in _problems_from(exc, (), lines, file, locate=False)
             ]
+            continue
+        # The swept values as validated (``pi/16`` becomes 0.196...), for reports and figures.
+        point = {key: _value_at(condition, key.split(".")) for key in spec.grid_point}
+        conditions.append(condition.model_copy(update={"grid_point": point}) if point else condition)
     names = [c.name for c in conditions]
     for name in sorted({n for n in names if names.count(n) > 1}):
         problems.append(Problem("conditions", f"condition name {name!r} appears twice", lines.get(("conditions",)), file))
@@ -293,7 +298,9 @@ def _expand(conditions_raw: Any, grid_raw: Any, lines: dict[Path_, int], file: s
                 continue
             overrides = {k: v for k, v in c.items() if k not in ("name", "description")}
             description = c.get("description", "")
-            specs.append(_ConditionSpec(name, description if isinstance(description, str) else "", overrides, {}, i, (), ()))
+            specs.append(
+                _ConditionSpec(name, description if isinstance(description, str) else "", overrides, {}, i, (), ())
+            )
     if grid_raw is None:
         return specs
     if not isinstance(grid_raw, dict) or not grid_raw:
@@ -331,8 +338,22 @@ def _expand(conditions_raw: Any, grid_raw: Any, lines: dict[Path_, int], file: s
 
 
 def _label(value: Any) -> str:
-    text = str(value).replace(" ", "")
-    return "".join(ch if ch.isalnum() or ch in "._-+" else {"/": "over", "*": "x"}.get(ch, "_") for ch in text)
+    """A file-safe label of a grid value: numbers (and pi expressions) as 4 significant digits."""
+    if isinstance(value, str):
+        try:
+            value = parse_angle_expression(value)
+        except ValueError:
+            pass
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        return "".join(ch if ch.isalnum() or ch in "._-" else "_" for ch in str(value))[:40]
+    return f"{value:.4g}"
+
+
+def _value_at(model: BaseModel, keys: list[str]) -> Any:
+    node: Any = model
+    for k in keys:
+        node = node.get(k) if isinstance(node, dict) else getattr(node, k, None)
+    return node
 
 
 def _set_dotted(d: dict[str, Any], keys: list[str], value: Any) -> None:

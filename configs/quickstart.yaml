@@ -1,0 +1,18 @@
+# A first run: plain PDS with impedance control against RAIC with the primitives, in pebbles.
+# excavate run configs/quickstart.yaml
+name: quickstart
+description: Two methods, two scoops each, on the pebbles bed (about 2 minutes on a laptop).
+seed: 0
+trials: 2
+backend: {type: sim}
+terrain: {preset: pebbles}
+scoop:
+  depth_m: 0.07
+  drag_length_m: 0.25
+  attack_angle_rad: 5*pi/6
+conditions:
+  - name: impedance_pds
+    controller: {type: impedance}
+  - name: raic_primitives
+    controller: {type: raic}
+    primitives: {swivel_amplitude_rad: 3*pi/16, swivel_frequency_hz: 0.5, twist_amplitude_rad: pi/12, twist_frequency_hz: 0.5, dive_curve: 0.66}

@@ -1,0 +1,5 @@
+"""``python -m excavate`` runs the command line."""
+
+from excavate.cli import main
+
+main()

@@ -1,0 +1,253 @@
+"""The ``excavate`` command line (Typer). Thin: load the config, call the runner, report or tune.
+
+Every command that reads a config prints each problem with its YAML path and line and exits with
+code 2, never a traceback.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.console import Console
+
+from excavate.config.loader import ConfigError, LoadedExperiment, load_experiment
+
+app = typer.Typer(
+    help="Experiment runner for autonomous robotic excavation (PDS, swivel/twist/dive, RAIC).\n\n"
+    "Example: excavate run configs/quickstart.yaml",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+)
+tune_app = typer.Typer(help="Find controller gains, RAIC limits and primitive parameters.", no_args_is_help=True)
+app.add_typer(tune_app, name="tune")
+
+console = Console()
+err_console = Console(stderr=True)
+
+EXIT_BAD_INPUT = 2
+EXIT_NOT_AVAILABLE = 3
+
+SetOption = Annotated[
+    list[str] | None,
+    typer.Option("--set", help="Override a field, e.g. --set scoop.depth_m=0.06 (repeatable)."),
+]
+
+
+def _fail(message: str, code: int = EXIT_BAD_INPUT) -> typer.Exit:
+    err_console.print(f"[bold red]error:[/] {message}", highlight=False)
+    return typer.Exit(code)
+
+
+def _load(path: Path, sets: list[str] | None) -> LoadedExperiment:
+    try:
+        return load_experiment(path, sets or [])
+    except ConfigError as exc:
+        _print_problems(path, exc)
+        raise typer.Exit(EXIT_BAD_INPUT) from None
+
+
+def _print_problems(path: Path, exc: ConfigError) -> None:
+    err_console.print(f"[bold red]{path}[/]: {len(exc.problems)} problem(s)", highlight=False)
+    for p in exc.problems:
+        err_console.print(f"  {p}", highlight=False, markup=False)
+
+
+# --------------------------------------------------------------------------- validate / schema
+
+
+@app.command()
+def validate(
+    files: Annotated[list[Path], typer.Argument(help="Experiment files to check.")],
+    set_: SetOption = None,
+) -> None:
+    """Check experiment files and print every problem with its YAML path and line.
+
+    Example: excavate validate configs/*.yaml
+    """
+    bad = 0
+    for f in files:
+        try:
+            loaded = load_experiment(f, set_ or [])
+        except ConfigError as exc:
+            _print_problems(f, exc)
+            bad += 1
+            continue
+        e = loaded.experiment
+        console.print(
+            f"[green]ok[/] {f}: {e.name}, {len(e.conditions)} condition(s) x {e.trials} trial(s), backend {e.backend.type}",
+            highlight=False,
+        )
+    if bad:
+        raise typer.Exit(EXIT_BAD_INPUT)
+
+
+@app.command()
+def schema() -> None:
+    """Print the JSON Schema of experiment files (for editor completion and checking).
+
+    Example: excavate schema > excavate.schema.json
+    """
+    from excavate.config.experiment import Experiment
+
+    s = Experiment.model_json_schema()
+    s["properties"]["grid"] = {
+        "type": "object",
+        "description": "A sweep: dotted field names mapped to lists of values; one condition per point.",
+        "additionalProperties": {"type": "array"},
+    }
+    s["properties"]["include"] = {
+        "description": "Config fragments merged under this file (this file wins).",
+        "anyOf": [{"type": "string"}, {"type": "array", "items": {"type": "string"}}],
+    }
+    sys.stdout.write(json.dumps(s, indent=2) + "\n")
+
+
+# --------------------------------------------------------------------------- plan
+
+
+@app.command()
+def plan(
+    file: Annotated[Path, typer.Argument(help="Experiment file.")],
+    out: Annotated[Path, typer.Option("--out", help="CSV of the planned tip trajectory.")] = Path("plan.csv"),
+    condition: Annotated[str | None, typer.Option(help="Condition to plan (default: the first).")] = None,
+    plot: Annotated[Path | None, typer.Option(help="Figure of the plan (PNG or PDF).")] = None,
+    trial: Annotated[int, typer.Option(help="Trial whose start point is used.")] = 0,
+    set_: SetOption = None,
+) -> None:
+    """Write the planned tip trajectory of one condition as CSV (and a figure).
+
+    Example: excavate plan configs/slate_ablation.yaml --condition raic_primitives --out plan.csv --plot plan.png
+    """
+    from excavate.runner import plan_for, scoop_tasks
+    from excavate.trajectory.export import plot_plan, write_plan_csv
+
+    loaded = _load(file, set_)
+    e = loaded.experiment
+    try:
+        c = e.condition(condition) if condition else e.conditions[0]
+    except KeyError as exc:
+        raise _fail(str(exc.args[0])) from None
+    tasks = [t for t in scoop_tasks(e) if t.condition == c.name]
+    if not 0 <= trial < len(tasks):
+        raise _fail(f"--trial must be in 0..{len(tasks) - 1}")
+    traj = plan_for(c, tasks[trial], 0.002)
+    try:
+        write_plan_csv(traj, out)
+        if plot is not None:
+            plot_plan(traj, plot, title=f"{e.name}: {c.name}")
+    except OSError as exc:
+        raise _fail(f"cannot write {exc.filename}: {exc.strerror}") from None
+    phases = ", ".join(f"{k} {v:.2f} s" for k, v in traj.phase_start_s.items())
+    console.print(f"[green]planned[/] {c.name}: {len(traj.t_s)} samples ({phases}) -> {out}", highlight=False)
+
+
+# --------------------------------------------------------------------------- run
+
+
+@app.command()
+def run(
+    file: Annotated[Path | None, typer.Argument(help="Experiment file (optional with --resume).")] = None,
+    out: Annotated[Path | None, typer.Option("--out", help="Run folder (default runs/<name>/<time>).")] = None,
+    resume: Annotated[Path | None, typer.Option("--resume", help="Continue this run folder.")] = None,
+    force: Annotated[bool, typer.Option(help="Resume even if the config or code changed (recorded).")] = False,
+    workers: Annotated[int, typer.Option(min=1, max=64, help="Parallel processes.")] = 1,
+    gui: Annotated[bool, typer.Option(help="Open the PyBullet viewer (simulator only).")] = False,
+    yes: Annotated[bool, typer.Option("--yes", help="Operator confirmation to move a real arm.")] = False,
+    set_: SetOption = None,
+) -> None:
+    """Carry out every condition x trial of an experiment and record each scoop.
+
+    Example: excavate run configs/quickstart.yaml --workers 2
+    """
+    from excavate.progress import RunProgress
+    from excavate.runner import RunError, default_run_dir, run_experiment
+
+    if file is None and resume is None:
+        raise _fail("give an experiment file, or --resume RUN_DIR")
+    if file is None:
+        assert resume is not None
+        file = resume / "config.yaml"
+        if not file.is_file():
+            raise _fail(f"{resume} has no config.yaml: is it a run folder?")
+    sets = list(set_ or [])
+    if gui:
+        sets.append("backend.gui=true")
+    loaded = _load(file, sets)
+    e = loaded.experiment
+    if e.backend.type == "ur5e" and not yes:
+        raise _fail(
+            "this config moves a real UR5e; nothing moves without operator confirmation: add --yes once the "
+            "workspace is clear (see docs/hardware.md)"
+        )
+    if workers > 1 and gui:
+        raise _fail("--gui needs --workers 1")
+    run_dir = resume if resume is not None else (out or default_run_dir(e))
+    if out is not None and resume is not None and out != resume:
+        raise _fail("give either --out or --resume, not both")
+    progress = RunProgress(console, e)
+    try:
+        outcome = run_experiment(
+            loaded, run_dir, workers=workers, resume=resume is not None, force=force, progress=progress, argv=sys.argv
+        )
+    except RunError as exc:
+        raise _fail(str(exc)) from None
+    except NotImplementedError as exc:
+        raise _fail(str(exc), EXIT_NOT_AVAILABLE) from None
+    except KeyboardInterrupt:
+        err_console.print(f"[yellow]interrupted[/]: records so far are kept; continue with: excavate run --resume {run_dir}")
+        raise typer.Exit(130) from None
+    progress.print_summary(outcome)
+
+
+# --------------------------------------------------------------------------- report and tune
+
+
+@app.command()
+def report(
+    run_dirs: Annotated[list[Path], typer.Argument(help="Run folders to report (merged).")],
+) -> None:
+    """Tables and figures of one or more runs.
+
+    Example: excavate report runs/slate_ablation/2026-12-13_21-00-00 --format md
+    """
+    raise _fail("excavate report is not built yet (issue: report and tune)", EXIT_NOT_AVAILABLE)
+
+
+@tune_app.command("gains")
+def tune_gains(file: Annotated[Path, typer.Argument(help="Experiment file.")]) -> None:
+    """Raise stiffness until PDS penetrates, then damping until oscillation is small.
+
+    Example: excavate tune gains configs/slate_ablation.yaml
+    """
+    raise _fail("excavate tune gains is not built yet (issue: report and tune)", EXIT_NOT_AVAILABLE)
+
+
+@tune_app.command("limits")
+def tune_limits(
+    f_max_n: Annotated[float, typer.Option(help="P-stop force.")] = 60.0,
+    t_max_nm: Annotated[float, typer.Option(help="P-stop torque.")] = 10.0,
+) -> None:
+    """RAIC cut-offs and scales from the P-stop loads (the paper's rule).
+
+    Example: excavate tune limits --f-max-n 60 --t-max-nm 10
+    """
+    raise _fail("excavate tune limits is not built yet (issue: report and tune)", EXIT_NOT_AVAILABLE)
+
+
+@tune_app.command("primitives")
+def tune_primitives(file: Annotated[Path, typer.Argument(help="Experiment file.")]) -> None:
+    """Search primitive parameters that maximise volume under a P-stop bound.
+
+    Example: excavate tune primitives configs/gravel_ablation.yaml --terrain gravel --budget 40
+    """
+    raise _fail("excavate tune primitives is not built yet (issue: report and tune)", EXIT_NOT_AVAILABLE)
+
+
+def main() -> None:
+    """Entry point for ``python -m excavate``."""
+    app()

@@ -1,0 +1,1 @@
+"""Controllers (impedance/admittance and RAIC) and the one control loop shared by all backends."""

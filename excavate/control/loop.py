@@ -1,0 +1,202 @@
+"""The one control loop, identical for the simulator and the UR5e.
+
+Per 2 ms period: read pose and wrench from the backend, guard them (non-finite input stops the
+scoop at once), stop on a protective stop, update the target (the plan for impedance control,
+RAIC's attractor otherwise), step the admittance controller and command the pose. After the plan
+the target is held for a short settle time so the lagging admittance reaches the lift height.
+Then: halt, withdraw vertically if a P-stop ended the scoop early, measure the volume.
+
+The loop never imports PyBullet or ur-rtde: it sees only :class:`~excavate.backends.base.Backend`.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from excavate.backends.base import Backend, ScoopSetup
+from excavate.config.experiment import Condition, ImpedanceConfig, RAICConfig
+from excavate.control.impedance import AdmittanceController, ImpedanceGains
+from excavate.control.raic import RAICParams, attractor_step
+from excavate.geometry import pose_to_xyz_rotvec
+from excavate.trajectory import PHASES, Trajectory
+
+SETTLE_S = 0.5  # hold the final target this long after the plan ends
+MIN_WITHDRAW_M = 0.05
+
+
+class NonFiniteInput(RuntimeError):
+    """The backend reported a NaN or infinite pose or wrench."""
+
+
+@dataclass
+class ScoopResult:
+    """What the loop measured in one scoop (the runner turns it into a record).
+
+    Attributes:
+        rows: (n, 31) time series without the phase column, see records.TIMESERIES_COLUMNS.
+        phases: n phase names.
+        pstop: whether a protective stop ended the scoop.
+        pstop_index: sample index of the P-stop (None without one).
+        completion_pct: share of the planned trajectory executed before a P-stop (100 without).
+        volume_cm3: volumes by measuring method.
+        stop_reason: why the loop ended early, if it did (P-stop, non-finite input).
+        timing: loop period statistics (ms) and deadline misses.
+    """
+
+    rows: np.ndarray
+    phases: list[str]
+    pstop: bool
+    pstop_index: int | None
+    completion_pct: float
+    volume_cm3: dict[str, float | None]
+    stop_reason: str | None = None
+    timing: dict[str, float | int | bool] = field(default_factory=dict)
+
+    @property
+    def peak_force_n(self) -> float:
+        """Largest force norm seen."""
+        return float(np.max(np.linalg.norm(self.rows[:, 25:28], axis=1))) if len(self.rows) else 0.0
+
+    @property
+    def peak_torque_nm(self) -> float:
+        """Largest torque norm seen."""
+        return float(np.max(np.linalg.norm(self.rows[:, 28:31], axis=1))) if len(self.rows) else 0.0
+
+
+class TargetPolicy:
+    """Where the admittance spring pulls: the plan (impedance) or RAIC's attractor."""
+
+    def __init__(self, controller: ImpedanceConfig | RAICConfig) -> None:
+        self._raic = RAICParams.from_config(controller) if isinstance(controller, RAICConfig) else None
+        self.attractor = np.eye(4)
+
+    def reset(self, measured_pose: np.ndarray) -> None:
+        """T_att_0 = T_0, the measured pose at the start."""
+        self.attractor = np.array(measured_pose, dtype=float)
+
+    def step(self, plan: np.ndarray, plan_next: np.ndarray, wrench: np.ndarray) -> np.ndarray:
+        """The target for the next period."""
+        if self._raic is None:
+            self.attractor = plan_next
+        else:
+            self.attractor = attractor_step(self.attractor, plan, plan_next, wrench, self._raic)
+        return self.attractor
+
+
+def run_scoop(
+    backend: Backend,
+    condition: Condition,
+    trajectory: Trajectory,
+    setup: ScoopSetup,
+    on_period: Callable[[int, int], None] | None = None,
+) -> ScoopResult:
+    """Carry out one scoop on ``backend`` (which must be connected).
+
+    Args:
+        backend: the robot.
+        condition: the controller and limits to use.
+        trajectory: the planned tip trajectory, sampled at ``backend.control_period_s``.
+        setup: what the backend needs to prepare the scoop.
+        on_period: optional progress callback ``(i, n)``, called every 100 periods.
+
+    Returns:
+        The measured result. Backend exceptions (unreachable pose, divergence) propagate; the
+        caller records them as a failed scoop.
+    """
+    dt = backend.control_period_s
+    if not math.isclose(trajectory.t_s[1] - trajectory.t_s[0], dt, rel_tol=1e-9):
+        raise ValueError("the trajectory must be sampled at the backend's control period")
+    plan = trajectory.poses
+    n_plan = len(plan)
+    n_total = n_plan + int(round(SETTLE_S / dt))
+    rows = np.full((n_total, 31), np.nan)
+    phases: list[str] = []
+
+    admittance = AdmittanceController(ImpedanceGains.from_config(condition.controller), dt)
+    policy = TargetPolicy(condition.controller)
+    obs = backend.prepare_scoop(setup)
+    admittance.reset(obs.pose)
+    policy.reset(obs.pose)
+
+    pstop_index: int | None = None
+    stop_reason: str | None = None
+    periods = np.zeros(n_total)
+    last = time.perf_counter()
+    i = 0
+    for i in range(n_total):
+        obs = backend.read()
+        k = min(i, n_plan - 1)
+        _guard(obs.pose, obs.wrench)
+        _fill_row(rows[i], i * dt, plan[k], policy.attractor, admittance.pose, obs.pose, obs.wrench)
+        phases.append(PHASES[trajectory.phase_index[k]])
+        if obs.pstop:
+            pstop_index = i
+            stop_reason = "protective stop"
+            break
+        if i == n_total - 1:
+            break
+        target = policy.step(plan[k], plan[min(i + 1, n_plan - 1)], obs.wrench)
+        backend.command(admittance.step(target, obs.wrench))
+        now = time.perf_counter()
+        periods[i] = now - last
+        last = now
+        if on_period is not None and i % 100 == 0:
+            on_period(i, n_total)
+
+    n = i + 1
+    backend.halt()
+    if pstop_index is not None:
+        lift_to_z = trajectory.poses[-1][2, 3]  # the planned end height, surface + h
+        backend.withdraw(max(MIN_WITHDRAW_M, lift_to_z - backend.read().pose[2, 3]))
+    volume = backend.measure_volume()
+    executed = min(pstop_index if pstop_index is not None else n_plan - 1, n_plan - 1)
+    completion = 100.0 * executed / (n_plan - 1) if pstop_index is not None else 100.0
+    return ScoopResult(
+        rows=rows[:n],
+        phases=phases,
+        pstop=pstop_index is not None,
+        pstop_index=pstop_index,
+        completion_pct=completion,
+        volume_cm3=volume,
+        stop_reason=stop_reason,
+        timing=_timing(periods[: max(n - 1, 0)], dt),
+    )
+
+
+def _guard(pose: np.ndarray, wrench: np.ndarray) -> None:
+    if not (np.all(np.isfinite(pose)) and np.all(np.isfinite(wrench))):
+        raise NonFiniteInput("non-finite pose or wrench from the backend: the scoop was stopped at once")
+
+
+def _fill_row(
+    row: np.ndarray,
+    t: float,
+    plan: np.ndarray,
+    attractor: np.ndarray,
+    command: np.ndarray,
+    measured: np.ndarray,
+    wrench: np.ndarray,
+) -> None:
+    row[0] = t
+    row[1:7] = pose_to_xyz_rotvec(plan)
+    row[7:13] = pose_to_xyz_rotvec(attractor)
+    row[13:19] = pose_to_xyz_rotvec(command)
+    row[19:25] = pose_to_xyz_rotvec(measured)
+    row[25:31] = wrench
+
+
+def _timing(periods: np.ndarray, dt: float) -> dict[str, float | int | bool]:
+    if len(periods) == 0:
+        return {"period_mean_ms": 0.0, "period_p99_ms": 0.0, "period_max_ms": 0.0, "deadline_misses": 0}
+    ms = periods * 1e3
+    return {
+        "period_mean_ms": float(np.mean(ms)),
+        "period_p99_ms": float(np.percentile(ms, 99)),
+        "period_max_ms": float(np.max(ms)),
+        "deadline_misses": int(np.sum(periods > 2.0 * dt)),
+    }

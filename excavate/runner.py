@@ -1,0 +1,491 @@
+"""Conditions x trials -> scoops: run folders, seeds, workers, progress, resume.
+
+Each scoop is a :class:`ScoopTask` with its own seed, derived from the experiment seed and the
+trial index only, so every condition meets the same beds and start points (common random numbers:
+differences between methods are not drowned in bed-to-bed noise), and a scoop's outcome does not
+depend on which worker ran it or in which order. Records are written by the driver process, one
+scoop at a time, atomically, as each scoop ends.
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import hashlib
+import json
+import multiprocessing as mp
+import os
+import platform
+import socket
+import subprocess
+import sys
+import time
+import traceback
+from collections.abc import Iterator
+from dataclasses import dataclass
+from importlib import metadata
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from excavate import __version__
+from excavate.backends import make_backend
+from excavate.backends.base import Backend, ScoopSetup
+from excavate.config.experiment import Condition, Experiment
+from excavate.config.loader import LoadedExperiment
+from excavate.config.terrain import TerrainPreset
+from excavate.control.loop import ScoopResult, run_scoop
+from excavate.records import (
+    STATUS_FAILED,
+    STATUS_OK,
+    ScoopRecord,
+    atomic_write_text,
+    load_records,
+    read_record,
+    scoop_paths,
+    summarise,
+    timeseries_csv,
+    write_json,
+    write_scoop,
+    write_summary,
+)
+from excavate.trajectory import Trajectory, plan_scoop
+
+REPO_ROOT = Path(__file__).resolve().parents[1]
+
+
+class RunError(Exception):
+    """The run cannot start or continue (existing folder, config mismatch on resume, ...)."""
+
+
+@dataclass(frozen=True)
+class ScoopTask:
+    """One scoop to carry out."""
+
+    condition_index: int
+    condition: str
+    trial: int
+    seed: int
+    start_xy_m: tuple[float, float]
+
+
+def trial_seed(experiment_seed: int, trial: int) -> int:
+    """The seed of trial ``trial``: the same in every condition (common random numbers)."""
+    return int(np.random.SeedSequence([experiment_seed, trial]).generate_state(1)[0])
+
+
+def scoop_tasks(experiment: Experiment) -> list[ScoopTask]:
+    """Every scoop of the experiment, condition by condition, trial by trial.
+
+    Trial i starts at ``start_points_m[i mod n]`` plus a uniform offset of at most
+    ``start_jitter_m`` drawn from the trial's seed.
+    """
+    tasks = []
+    for ci, c in enumerate(experiment.conditions):
+        for trial in range(c.trials or experiment.trials):
+            seed = trial_seed(experiment.seed, trial)
+            x, y = c.scoop.start_points_m[trial % len(c.scoop.start_points_m)]
+            jitter = np.random.default_rng(seed).uniform(-1.0, 1.0, size=2) * c.scoop.start_jitter_m
+            tasks.append(ScoopTask(ci, c.name, trial, seed, (float(x + jitter[0]), float(y + jitter[1]))))
+    return tasks
+
+
+def plan_for(condition: Condition, task: ScoopTask, dt_s: float) -> Trajectory:
+    """The planned trajectory of one scoop."""
+    return plan_scoop(condition.scoop, condition.primitives, task.start_xy_m, dt_s=dt_s)
+
+
+# --------------------------------------------------------------------------- one scoop
+
+
+class _BackendPool:
+    """Connected backends of one process, one per physics setting (terrain, limits, surface)."""
+
+    def __init__(self, experiment: Experiment, terrains: dict[str, TerrainPreset], cache_dir: Path) -> None:
+        self.experiment = experiment
+        self.terrains = terrains
+        self.cache_dir = cache_dir
+        self._open: dict[str, Backend] = {}
+
+    def _key(self, condition: Condition) -> str:
+        terrain = self.terrains[condition.name]
+        return json.dumps(
+            [terrain.model_dump(mode="json"), condition.limits.model_dump(mode="json"), condition.scoop.surface_z_m]
+        )
+
+    def get(self, condition: Condition) -> Backend:
+        """The connected backend for this condition's physics, opened on first use."""
+        key = self._key(condition)
+        if key not in self._open:
+            terrain = self.terrains[condition.name]
+            backend = make_backend(
+                self.experiment.backend, terrain, condition.limits, condition.scoop.surface_z_m, self.cache_dir
+            )
+            backend.connect()
+            self._open[key] = backend
+        return self._open[key]
+
+    def discard(self, condition: Condition) -> None:
+        """Drop a backend that raised, so the next scoop starts from a fresh one."""
+        backend = self._open.pop(self._key(condition), None)
+        if backend is not None:
+            try:
+                backend.disconnect()
+            except Exception:  # noqa: BLE001 - the scoop's own error is the one worth reporting
+                pass
+
+    def close(self) -> None:
+        for backend in self._open.values():
+            try:
+                backend.disconnect()
+            except Exception:  # noqa: BLE001 - closing everything matters more than one error
+                pass
+        self._open.clear()
+
+
+def execute(pool: _BackendPool, run_name: str, task: ScoopTask) -> tuple[ScoopRecord, bytes]:
+    """Carry out one scoop and build its record; a failure becomes a ``failed`` record."""
+    experiment = pool.experiment
+    condition = experiment.conditions[task.condition_index]
+    dt = Backend.control_period_s
+    started = time.perf_counter()
+    trajectory = plan_for(condition, task, dt)
+    result: ScoopResult | None = None
+    failure: tuple[str, str] | None = None
+    try:
+        backend = pool.get(condition)
+        setup = ScoopSetup(
+            start_pose=trajectory.poses[0],
+            seed=task.seed,
+            trial=task.trial,
+            condition=condition.name,
+            region_xy_m=trajectory.region_xy_m(margin_m=0.0),
+        )
+        result = run_scoop(backend, condition, trajectory, setup)
+    except Exception as exc:  # noqa: BLE001 - a failed scoop is recorded, the run goes on
+        failure = (f"{type(exc).__name__}: {exc}", traceback.format_exc())
+        pool.discard(condition)
+    wall = time.perf_counter() - started
+    return _record(run_name, experiment, condition, task, trajectory, result, failure, pool.terrains, wall)
+
+
+def _record(
+    run_name: str,
+    experiment: Experiment,
+    condition: Condition,
+    task: ScoopTask,
+    trajectory: Trajectory,
+    result: ScoopResult | None,
+    failure: tuple[str, str] | None,
+    terrains: dict[str, TerrainPreset],
+    wall_s: float,
+) -> tuple[ScoopRecord, bytes]:
+    dt = Backend.control_period_s
+    start = trajectory.poses[0][:3, 3].tolist()
+    common: dict[str, Any] = dict(
+        run_name=run_name,
+        condition=condition.name,
+        method=condition.method or condition.name,
+        condition_index=task.condition_index,
+        trial=task.trial,
+        seed=task.seed,
+        terrain=terrains[condition.name].name,
+        controller=condition.controller.type,
+        backend=experiment.backend.type,
+        start_point_m=start,
+        planned_duration_s=trajectory.duration_s,
+        wall_time_s=wall_s,
+        phase_start_s=dict(trajectory.phase_start_s),
+        primitives=condition.primitives.model_dump(),
+        grid_point=condition.grid_point,
+    )
+    if result is None:
+        assert failure is not None
+        record = ScoopRecord(
+            **common,
+            status=STATUS_FAILED,
+            pstop=False,
+            completion_pct=0.0,
+            volume_cm3={},
+            peak_force_n=float("nan"),
+            peak_torque_nm=float("nan"),
+            duration_s=0.0,
+            failure_reason=failure[0],
+            traceback=failure[1],
+        )
+        return record, timeseries_csv(np.zeros((0, 31)), [])
+    pstop_time = result.pstop_index * dt if result.pstop_index is not None else None
+    record = ScoopRecord(
+        **common,
+        status=STATUS_OK,
+        pstop=result.pstop,
+        completion_pct=result.completion_pct,
+        volume_cm3=result.volume_cm3,
+        peak_force_n=result.peak_force_n,
+        peak_torque_nm=result.peak_torque_nm,
+        duration_s=(len(result.rows) - 1) * dt,
+        pstop_phase=result.phases[result.pstop_index] if result.pstop_index is not None else None,
+        pstop_time_s=pstop_time,
+        pstop_wrench=result.rows[result.pstop_index, 25:31].tolist() if result.pstop_index is not None else None,
+        stop_reason=result.stop_reason,
+        timing=result.timing,
+        samples=len(result.rows),
+    )
+    return record, timeseries_csv(result.rows, result.phases)
+
+
+# --------------------------------------------------------------------------- workers
+
+_WORKER_POOL: _BackendPool | None = None
+_WORKER_RUN_NAME = ""
+
+
+def _worker_init(experiment_json: str, terrains_json: dict[str, str], cache_dir: str, run_name: str) -> None:
+    global _WORKER_POOL, _WORKER_RUN_NAME
+    experiment = Experiment.model_validate_json(experiment_json)
+    terrains = {k: TerrainPreset.model_validate_json(v) for k, v in terrains_json.items()}
+    _WORKER_POOL = _BackendPool(experiment, terrains, Path(cache_dir))
+    _WORKER_RUN_NAME = run_name
+
+
+def _worker_execute(task: ScoopTask) -> tuple[ScoopRecord, bytes]:
+    assert _WORKER_POOL is not None
+    return execute(_WORKER_POOL, _WORKER_RUN_NAME, task)
+
+
+def _results(
+    loaded: LoadedExperiment, tasks: list[ScoopTask], workers: int, cache_dir: Path, run_name: str
+) -> Iterator[tuple[ScoopRecord, bytes]]:
+    if workers <= 1:
+        pool = _BackendPool(loaded.experiment, loaded.terrains, cache_dir)
+        try:
+            for task in tasks:
+                yield execute(pool, run_name, task)
+        finally:
+            pool.close()
+        return
+    ctx = mp.get_context("spawn")  # a fresh interpreter per worker: one PyBullet instance each
+    init_args = (
+        loaded.experiment.model_dump_json(),
+        {k: v.model_dump_json() for k, v in loaded.terrains.items()},
+        str(cache_dir),
+        run_name,
+    )
+    with ctx.Pool(workers, initializer=_worker_init, initargs=init_args, maxtasksperchild=None) as pool:
+        yield from pool.imap_unordered(_worker_execute, tasks, chunksize=1)
+
+
+# --------------------------------------------------------------------------- the run
+
+
+def default_run_dir(experiment: Experiment, runs_root: Path = Path("runs")) -> Path:
+    """``runs/<name>/<YYYY-MM-DD_HH-MM-SS>``, with a suffix if that folder exists already."""
+    stamp = _dt.datetime.now().strftime("%Y-%m-%d_%H-%M-%S")
+    base = runs_root / experiment.name / stamp
+    candidate, k = base, 1
+    while candidate.exists():
+        candidate = base.with_name(f"{stamp}_{k}")
+        k += 1
+    return candidate
+
+
+def config_fingerprint(loaded: LoadedExperiment) -> str:
+    """SHA-256 of the resolved experiment and terrains: what a resumed run must match."""
+    blob = json.dumps(
+        {
+            "experiment": loaded.experiment.model_dump(mode="json"),
+            "terrains": {k: v.model_dump(mode="json") for k, v in sorted(loaded.terrains.items())},
+        },
+        sort_keys=True,
+    )
+    return hashlib.sha256(blob.encode()).hexdigest()
+
+
+def code_version() -> dict[str, Any]:
+    """The package version and git commit of the code that runs."""
+    info: dict[str, Any] = {"excavate": __version__, "git_commit": None, "git_dirty": None}
+    try:
+        commit = subprocess.run(
+            ["git", "rev-parse", "HEAD"], cwd=REPO_ROOT, capture_output=True, text=True, timeout=5, check=True
+        ).stdout.strip()
+        dirty = subprocess.run(
+            ["git", "status", "--porcelain", "--untracked-files=no"],
+            cwd=REPO_ROOT,
+            capture_output=True,
+            text=True,
+            timeout=5,
+            check=True,
+        ).stdout.strip()
+        info.update(git_commit=commit, git_dirty=bool(dirty))
+    except (OSError, subprocess.SubprocessError):
+        pass
+    return info
+
+
+def _versions() -> dict[str, str | None]:
+    out: dict[str, str | None] = {"python": sys.version.split()[0]}
+    for pkg in ("numpy", "scipy", "pydantic", "pybullet", "ur_rtde", "typer", "rich", "pyyaml"):
+        try:
+            out[pkg] = metadata.version(pkg)
+        except metadata.PackageNotFoundError:
+            out[pkg] = None
+    return out
+
+
+def _now() -> str:
+    return _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds")
+
+
+@dataclass
+class RunOutcome:
+    """What a finished (or stopped) run produced."""
+
+    run_dir: Path
+    status: str
+    summary: list[dict[str, Any]]
+    ran: int
+    skipped: int
+
+
+class RunFolder:
+    """One run's folder: resolved config, metadata with status and heartbeat, records."""
+
+    def __init__(self, path: Path) -> None:
+        self.path = Path(path)
+
+    @property
+    def meta_path(self) -> Path:
+        return self.path / "meta.json"
+
+    def read_meta(self) -> dict[str, Any]:
+        try:
+            return json.loads(self.meta_path.read_text(encoding="utf-8"))
+        except (OSError, ValueError):
+            return {}
+
+    def update_meta(self, **fields: Any) -> None:
+        meta = self.read_meta()
+        meta.update(fields)
+        write_json(self.meta_path, meta)
+
+    def create(self, loaded: LoadedExperiment, argv: list[str]) -> None:
+        """Make a new folder with the resolved config and metadata; never overwrite one."""
+        if self.path.exists() and (not self.path.is_dir() or any(self.path.iterdir())):
+            kind = "a file" if not self.path.is_dir() else "a run folder that is not empty"
+            raise RunError(f"{self.path} is {kind}; use --resume {self.path} to continue it, or choose another --out")
+        try:
+            (self.path / "terrains").mkdir(parents=True, exist_ok=True)
+            (self.path / "scoops").mkdir(exist_ok=True)
+        except OSError as exc:
+            raise RunError(f"cannot create the run folder {self.path}: {exc.strerror}") from None
+        experiment = loaded.experiment
+        atomic_write_text(self.path / "config.yaml", yaml.safe_dump(experiment.model_dump(mode="json"), sort_keys=False))
+        for name, terrain in loaded.terrains.items():
+            atomic_write_text(self.path / "terrains" / f"{name}.yaml", yaml.safe_dump(terrain.model_dump(mode="json"), sort_keys=False))
+        write_json(
+            self.meta_path,
+            {
+                "name": experiment.name,
+                "seed": experiment.seed,
+                "config_source": str(loaded.source) if loaded.source else None,
+                "config_sha256": config_fingerprint(loaded),
+                "code": code_version(),
+                "versions": _versions(),
+                "host": {"hostname": socket.gethostname(), "platform": platform.platform(), "cpus": os.cpu_count()},
+                "argv": argv,
+                "started_at": _now(),
+                "finished_at": None,
+                "heartbeat_at": _now(),
+                "status": "running",
+                "expected_scoops": sum(c.trials or experiment.trials for c in experiment.conditions),
+                "resumes": [],
+            },
+        )
+
+    def check_resume(self, loaded: LoadedExperiment, force: bool) -> None:
+        """Refuse to resume with a different config or code unless ``force`` (recorded)."""
+        meta = self.read_meta()
+        if not meta:
+            raise RunError(f"{self.path} is not a run folder (no readable meta.json)")
+        problems = []
+        if meta.get("config_sha256") != config_fingerprint(loaded):
+            problems.append("the config (or a terrain preset) differs from the one the run started with")
+        saved_commit = (meta.get("code") or {}).get("git_commit")
+        now_commit = code_version().get("git_commit")
+        if saved_commit and now_commit and saved_commit != now_commit:
+            problems.append(f"the code differs (run: {saved_commit[:10]}, now: {now_commit[:10]})")
+        if problems and not force:
+            raise RunError("cannot resume: " + "; ".join(problems) + ". Use --force to resume anyway (it is recorded).")
+        self.update_meta(
+            status="running",
+            heartbeat_at=_now(),
+            resumes=[*meta.get("resumes", []), {"at": _now(), "forced": bool(problems), "reasons": problems}],
+        )
+
+
+def run_experiment(
+    loaded: LoadedExperiment,
+    run_dir: Path,
+    workers: int = 1,
+    resume: bool = False,
+    force: bool = False,
+    cache_dir: Path | None = None,
+    progress: Any = None,
+    argv: list[str] | None = None,
+) -> RunOutcome:
+    """Carry out every scoop of an experiment into ``run_dir``.
+
+    Args:
+        loaded: the validated experiment.
+        run_dir: the run folder (created; or continued with ``resume``).
+        workers: parallel processes (1 = in this process).
+        resume: keep the scoops already recorded whole and run only the rest.
+        force: resume even if the config or code differs (recorded in meta.json).
+        cache_dir: where settled beds are cached.
+        progress: an object with ``start(tasks)``, ``advance(record)`` and ``stop()``, or None.
+        argv: the command line, for meta.json.
+
+    Returns:
+        The outcome with the per-condition summary.
+
+    Raises:
+        RunError: the folder exists (without ``resume``) or does not match (with it).
+        KeyboardInterrupt: after marking the run ``interrupted`` (records so far are kept).
+    """
+    folder = RunFolder(run_dir)
+    if resume:
+        folder.check_resume(loaded, force)
+    else:
+        folder.create(loaded, argv or sys.argv)
+    cache_dir = cache_dir or default_cache_dir()
+    tasks = scoop_tasks(loaded.experiment)
+    todo = [t for t in tasks if read_record(scoop_paths(run_dir, t.condition, t.trial)[0]) is None]
+    skipped = len(tasks) - len(todo)
+    if progress is not None:
+        progress.start(tasks, skipped_records=load_records(run_dir))
+    ran = 0
+    status = "failed"
+    try:
+        for record, csv_bytes in _results(loaded, todo, workers, cache_dir, loaded.experiment.name):
+            write_scoop(run_dir, record, csv_bytes)
+            ran += 1
+            folder.update_meta(heartbeat_at=_now())
+            if progress is not None:
+                progress.advance(record)
+        status = "completed"
+    except KeyboardInterrupt:
+        status = "interrupted"
+        raise
+    finally:
+        summary = summarise(load_records(run_dir))
+        write_summary(run_dir, summary)
+        folder.update_meta(status=status, finished_at=_now(), heartbeat_at=_now())
+        if progress is not None:
+            progress.stop()
+    return RunOutcome(run_dir=run_dir, status=status, summary=summary, ran=ran, skipped=skipped)
+
+
+def default_cache_dir() -> Path:
+    """Settled-bed cache: ``$EXCAVATE_CACHE_DIR`` or ``~/.cache/excavate``."""
+    return Path(os.environ.get("EXCAVATE_CACHE_DIR", "~/.cache/excavate")).expanduser()
