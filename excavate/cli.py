@@ -23,7 +23,9 @@ app = typer.Typer(
     add_completion=False,
     pretty_exceptions_enable=False,
 )
-tune_app = typer.Typer(help="Find controller gains, RAIC limits and primitive parameters.", no_args_is_help=True)
+tune_app = typer.Typer(
+    help="Find controller gains, RAIC limits and primitive parameters.", no_args_is_help=True
+)
 app.add_typer(tune_app, name="tune")
 
 console = Console()
@@ -113,8 +115,12 @@ def schema() -> None:
 @app.command()
 def plan(
     file: Annotated[Path, typer.Argument(help="Experiment file.")],
-    out: Annotated[Path, typer.Option("--out", help="CSV of the planned tip trajectory.")] = Path("plan.csv"),
-    condition: Annotated[str | None, typer.Option(help="Condition to plan (default: the first).")] = None,
+    out: Annotated[Path, typer.Option("--out", help="CSV of the planned tip trajectory.")] = Path(
+        "plan.csv"
+    ),
+    condition: Annotated[
+        str | None, typer.Option(help="Condition to plan (default: the first).")
+    ] = None,
     plot: Annotated[Path | None, typer.Option(help="Figure of the plan (PNG or PDF).")] = None,
     trial: Annotated[int, typer.Option(help="Trial whose start point is used.")] = 0,
     set_: SetOption = None,
@@ -143,7 +149,9 @@ def plan(
     except OSError as exc:
         raise _fail(f"cannot write {exc.filename}: {exc.strerror}") from None
     phases = ", ".join(f"{k} {v:.2f} s" for k, v in traj.phase_start_s.items())
-    console.print(f"[green]planned[/] {c.name}: {len(traj.t_s)} samples ({phases}) -> {out}", highlight=False)
+    console.print(
+        f"[green]planned[/] {c.name}: {len(traj.t_s)} samples ({phases}) -> {out}", highlight=False
+    )
 
 
 # --------------------------------------------------------------------------- run
@@ -151,13 +159,23 @@ def plan(
 
 @app.command()
 def run(
-    file: Annotated[Path | None, typer.Argument(help="Experiment file (optional with --resume).")] = None,
-    out: Annotated[Path | None, typer.Option("--out", help="Run folder (default runs/<name>/<time>).")] = None,
-    resume: Annotated[Path | None, typer.Option("--resume", help="Continue this run folder.")] = None,
-    force: Annotated[bool, typer.Option(help="Resume even if the config or code changed (recorded).")] = False,
+    file: Annotated[
+        Path | None, typer.Argument(help="Experiment file (optional with --resume).")
+    ] = None,
+    out: Annotated[
+        Path | None, typer.Option("--out", help="Run folder (default runs/<name>/<time>).")
+    ] = None,
+    resume: Annotated[
+        Path | None, typer.Option("--resume", help="Continue this run folder.")
+    ] = None,
+    force: Annotated[
+        bool, typer.Option(help="Resume even if the config or code changed (recorded).")
+    ] = False,
     workers: Annotated[int, typer.Option(min=1, max=64, help="Parallel processes.")] = 1,
     gui: Annotated[bool, typer.Option(help="Open the PyBullet viewer (simulator only).")] = False,
-    yes: Annotated[bool, typer.Option("--yes", help="Operator confirmation to move a real arm.")] = False,
+    yes: Annotated[
+        bool, typer.Option("--yes", help="Operator confirmation to move a real arm.")
+    ] = False,
     set_: SetOption = None,
 ) -> None:
     """Carry out every condition x trial of an experiment and record each scoop.
@@ -192,14 +210,22 @@ def run(
     progress = RunProgress(console, e)
     try:
         outcome = run_experiment(
-            loaded, run_dir, workers=workers, resume=resume is not None, force=force, progress=progress, argv=sys.argv
+            loaded,
+            run_dir,
+            workers=workers,
+            resume=resume is not None,
+            force=force,
+            progress=progress,
+            argv=sys.argv,
         )
     except RunError as exc:
         raise _fail(str(exc)) from None
     except NotImplementedError as exc:
         raise _fail(str(exc), EXIT_NOT_AVAILABLE) from None
     except KeyboardInterrupt:
-        err_console.print(f"[yellow]interrupted[/]: records so far are kept; continue with: excavate run --resume {run_dir}")
+        err_console.print(
+            f"[yellow]interrupted[/]: records so far are kept; continue with: excavate run --resume {run_dir}"
+        )
         raise typer.Exit(130) from None
     progress.print_summary(outcome)
 
@@ -236,7 +262,9 @@ def tune_limits(
 
     Example: excavate tune limits --f-max-n 60 --t-max-nm 10
     """
-    raise _fail("excavate tune limits is not built yet (issue: report and tune)", EXIT_NOT_AVAILABLE)
+    raise _fail(
+        "excavate tune limits is not built yet (issue: report and tune)", EXIT_NOT_AVAILABLE
+    )
 
 
 @tune_app.command("primitives")
@@ -245,7 +273,9 @@ def tune_primitives(file: Annotated[Path, typer.Argument(help="Experiment file."
 
     Example: excavate tune primitives configs/gravel_ablation.yaml --terrain gravel --budget 40
     """
-    raise _fail("excavate tune primitives is not built yet (issue: report and tune)", EXIT_NOT_AVAILABLE)
+    raise _fail(
+        "excavate tune primitives is not built yet (issue: report and tune)", EXIT_NOT_AVAILABLE
+    )
 
 
 def main() -> None:

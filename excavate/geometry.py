@@ -151,7 +151,9 @@ def make_pose(R: np.ndarray, p: np.ndarray) -> np.ndarray:
     return T
 
 
-def pose_from_xyz_rpy(xyz: np.ndarray, roll_rad: float, pitch_rad: float, yaw_rad: float) -> np.ndarray:
+def pose_from_xyz_rpy(
+    xyz: np.ndarray, roll_rad: float, pitch_rad: float, yaw_rad: float
+) -> np.ndarray:
     """Pose from a position and roll/pitch/yaw with R = Rz(yaw) Ry(pitch) Rx(roll)."""
     return make_pose(rpy_to_matrix(roll_rad, pitch_rad, yaw_rad), np.asarray(xyz, dtype=float))
 

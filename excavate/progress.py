@@ -7,7 +7,14 @@ import math
 from typing import Any
 
 from rich.console import Console
-from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+from rich.progress import (
+    BarColumn,
+    MofNCompleteColumn,
+    Progress,
+    TextColumn,
+    TimeElapsedColumn,
+    TimeRemainingColumn,
+)
 from rich.table import Table
 
 from excavate.config.experiment import Experiment
@@ -65,7 +72,15 @@ class RunProgress:
     def print_summary(self, outcome: Any) -> None:
         """The per-condition table: volume mean ± std, P-stop rate, completion."""
         table = Table(title=f"{self.experiment.name}: {outcome.run_dir}")
-        for col in ("condition", "terrain", "scoops", "failed", "volume (cm³)", "P-stop (%)", "completion (%)"):
+        for col in (
+            "condition",
+            "terrain",
+            "scoops",
+            "failed",
+            "volume (cm³)",
+            "P-stop (%)",
+            "completion (%)",
+        ):
             table.add_column(col, justify="left" if col in ("condition", "terrain") else "right")
         for row in outcome.summary:
             table.add_row(

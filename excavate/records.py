@@ -274,7 +274,9 @@ SUMMARY_COLUMNS = (
 )
 
 
-def summarise(records: Iterable[ScoopRecord], volume_method: str = "held_bulk") -> list[dict[str, Any]]:
+def summarise(
+    records: Iterable[ScoopRecord], volume_method: str = "held_bulk"
+) -> list[dict[str, Any]]:
     """One row per condition: volume mean ± std (measured volume, P-stops included as measured),
     P-stop rate and mean completion over the scoops that ran (failed scoops counted apart)."""
     by_condition: dict[tuple[int, str], list[ScoopRecord]] = {}
@@ -295,8 +297,12 @@ def summarise(records: Iterable[ScoopRecord], volume_method: str = "held_bulk") 
                 "volume_method": volume_method,
                 "volume_cm3_mean": float(np.mean(vols)) if vols else float("nan"),
                 "volume_cm3_std": float(np.std(vols, ddof=1)) if len(vols) > 1 else float("nan"),
-                "pstop_rate_pct": 100.0 * sum(r.pstop for r in ran) / len(ran) if ran else float("nan"),
-                "completion_pct_mean": float(np.mean([r.completion_pct for r in ran])) if ran else float("nan"),
+                "pstop_rate_pct": 100.0 * sum(r.pstop for r in ran) / len(ran)
+                if ran
+                else float("nan"),
+                "completion_pct_mean": float(np.mean([r.completion_pct for r in ran]))
+                if ran
+                else float("nan"),
             }
         )
     return rows

@@ -20,7 +20,7 @@ import subprocess
 import sys
 import time
 import traceback
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from importlib import metadata
 from pathlib import Path
@@ -87,7 +87,9 @@ def scoop_tasks(experiment: Experiment) -> list[ScoopTask]:
             seed = trial_seed(experiment.seed, trial)
             x, y = c.scoop.start_points_m[trial % len(c.scoop.start_points_m)]
             jitter = np.random.default_rng(seed).uniform(-1.0, 1.0, size=2) * c.scoop.start_jitter_m
-            tasks.append(ScoopTask(ci, c.name, trial, seed, (float(x + jitter[0]), float(y + jitter[1]))))
+            tasks.append(
+                ScoopTask(ci, c.name, trial, seed, (float(x + jitter[0]), float(y + jitter[1])))
+            )
     return tasks
 
 
@@ -99,19 +101,33 @@ def plan_for(condition: Condition, task: ScoopTask, dt_s: float) -> Trajectory:
 # --------------------------------------------------------------------------- one scoop
 
 
+BackendFactory = Callable[..., Backend]
+
+
 class _BackendPool:
     """Connected backends of one process, one per physics setting (terrain, limits, surface)."""
 
-    def __init__(self, experiment: Experiment, terrains: dict[str, TerrainPreset], cache_dir: Path) -> None:
+    def __init__(
+        self,
+        experiment: Experiment,
+        terrains: dict[str, TerrainPreset],
+        cache_dir: Path,
+        factory: BackendFactory = make_backend,
+    ) -> None:
         self.experiment = experiment
         self.terrains = terrains
         self.cache_dir = cache_dir
+        self.factory = factory
         self._open: dict[str, Backend] = {}
 
     def _key(self, condition: Condition) -> str:
         terrain = self.terrains[condition.name]
         return json.dumps(
-            [terrain.model_dump(mode="json"), condition.limits.model_dump(mode="json"), condition.scoop.surface_z_m]
+            [
+                terrain.model_dump(mode="json"),
+                condition.limits.model_dump(mode="json"),
+                condition.scoop.surface_z_m,
+            ]
         )
 
     def get(self, condition: Condition) -> Backend:
@@ -119,8 +135,12 @@ class _BackendPool:
         key = self._key(condition)
         if key not in self._open:
             terrain = self.terrains[condition.name]
-            backend = make_backend(
-                self.experiment.backend, terrain, condition.limits, condition.scoop.surface_z_m, self.cache_dir
+            backend = self.factory(
+                self.experiment.backend,
+                terrain,
+                condition.limits,
+                condition.scoop.surface_z_m,
+                self.cache_dir,
             )
             backend.connect()
             self._open[key] = backend
@@ -167,7 +187,9 @@ def execute(pool: _BackendPool, run_name: str, task: ScoopTask) -> tuple[ScoopRe
         failure = (f"{type(exc).__name__}: {exc}", traceback.format_exc())
         pool.discard(condition)
     wall = time.perf_counter() - started
-    return _record(run_name, experiment, condition, task, trajectory, result, failure, pool.terrains, wall)
+    return _record(
+        run_name, experiment, condition, task, trajectory, result, failure, pool.terrains, wall
+    )
 
 
 def _record(
@@ -227,7 +249,9 @@ def _record(
         duration_s=(len(result.rows) - 1) * dt,
         pstop_phase=result.phases[result.pstop_index] if result.pstop_index is not None else None,
         pstop_time_s=pstop_time,
-        pstop_wrench=result.rows[result.pstop_index, 25:31].tolist() if result.pstop_index is not None else None,
+        pstop_wrench=result.rows[result.pstop_index, 25:31].tolist()
+        if result.pstop_index is not None
+        else None,
         stop_reason=result.stop_reason,
         timing=result.timing,
         samples=len(result.rows),
@@ -241,7 +265,9 @@ _WORKER_POOL: _BackendPool | None = None
 _WORKER_RUN_NAME = ""
 
 
-def _worker_init(experiment_json: str, terrains_json: dict[str, str], cache_dir: str, run_name: str) -> None:
+def _worker_init(
+    experiment_json: str, terrains_json: dict[str, str], cache_dir: str, run_name: str
+) -> None:
     global _WORKER_POOL, _WORKER_RUN_NAME
     experiment = Experiment.model_validate_json(experiment_json)
     terrains = {k: TerrainPreset.model_validate_json(v) for k, v in terrains_json.items()}
@@ -255,10 +281,15 @@ def _worker_execute(task: ScoopTask) -> tuple[ScoopRecord, bytes]:
 
 
 def _results(
-    loaded: LoadedExperiment, tasks: list[ScoopTask], workers: int, cache_dir: Path, run_name: str
+    loaded: LoadedExperiment,
+    tasks: list[ScoopTask],
+    workers: int,
+    cache_dir: Path,
+    run_name: str,
+    factory: BackendFactory,
 ) -> Iterator[tuple[ScoopRecord, bytes]]:
     if workers <= 1:
-        pool = _BackendPool(loaded.experiment, loaded.terrains, cache_dir)
+        pool = _BackendPool(loaded.experiment, loaded.terrains, cache_dir, factory)
         try:
             for task in tasks:
                 yield execute(pool, run_name, task)
@@ -272,7 +303,9 @@ def _results(
         str(cache_dir),
         run_name,
     )
-    with ctx.Pool(workers, initializer=_worker_init, initargs=init_args, maxtasksperchild=None) as pool:
+    with ctx.Pool(
+        workers, initializer=_worker_init, initargs=init_args, maxtasksperchild=None
+    ) as pool:
         yield from pool.imap_unordered(_worker_execute, tasks, chunksize=1)
 
 
@@ -307,7 +340,12 @@ def code_version() -> dict[str, Any]:
     info: dict[str, Any] = {"excavate": __version__, "git_commit": None, "git_dirty": None}
     try:
         commit = subprocess.run(
-            ["git", "rev-parse", "HEAD"], cwd=REPO_ROOT, capture_output=True, text=True, timeout=5, check=True
+            ["git", "rev-parse", "HEAD"],
+            cwd=REPO_ROOT,
+            capture_output=True,
+            text=True,
+            timeout=5,
+            check=True,
         ).stdout.strip()
         dirty = subprocess.run(
             ["git", "status", "--porcelain", "--untracked-files=no"],
@@ -373,16 +411,24 @@ class RunFolder:
         """Make a new folder with the resolved config and metadata; never overwrite one."""
         if self.path.exists() and (not self.path.is_dir() or any(self.path.iterdir())):
             kind = "a file" if not self.path.is_dir() else "a run folder that is not empty"
-            raise RunError(f"{self.path} is {kind}; use --resume {self.path} to continue it, or choose another --out")
+            raise RunError(
+                f"{self.path} is {kind}; use --resume {self.path} to continue it, or choose another --out"
+            )
         try:
             (self.path / "terrains").mkdir(parents=True, exist_ok=True)
             (self.path / "scoops").mkdir(exist_ok=True)
         except OSError as exc:
             raise RunError(f"cannot create the run folder {self.path}: {exc.strerror}") from None
         experiment = loaded.experiment
-        atomic_write_text(self.path / "config.yaml", yaml.safe_dump(experiment.model_dump(mode="json"), sort_keys=False))
+        atomic_write_text(
+            self.path / "config.yaml",
+            yaml.safe_dump(experiment.model_dump(mode="json"), sort_keys=False),
+        )
         for name, terrain in loaded.terrains.items():
-            atomic_write_text(self.path / "terrains" / f"{name}.yaml", yaml.safe_dump(terrain.model_dump(mode="json"), sort_keys=False))
+            atomic_write_text(
+                self.path / "terrains" / f"{name}.yaml",
+                yaml.safe_dump(terrain.model_dump(mode="json"), sort_keys=False),
+            )
         write_json(
             self.meta_path,
             {
@@ -392,13 +438,19 @@ class RunFolder:
                 "config_sha256": config_fingerprint(loaded),
                 "code": code_version(),
                 "versions": _versions(),
-                "host": {"hostname": socket.gethostname(), "platform": platform.platform(), "cpus": os.cpu_count()},
+                "host": {
+                    "hostname": socket.gethostname(),
+                    "platform": platform.platform(),
+                    "cpus": os.cpu_count(),
+                },
                 "argv": argv,
                 "started_at": _now(),
                 "finished_at": None,
                 "heartbeat_at": _now(),
                 "status": "running",
-                "expected_scoops": sum(c.trials or experiment.trials for c in experiment.conditions),
+                "expected_scoops": sum(
+                    c.trials or experiment.trials for c in experiment.conditions
+                ),
                 "resumes": [],
             },
         )
@@ -410,17 +462,26 @@ class RunFolder:
             raise RunError(f"{self.path} is not a run folder (no readable meta.json)")
         problems = []
         if meta.get("config_sha256") != config_fingerprint(loaded):
-            problems.append("the config (or a terrain preset) differs from the one the run started with")
+            problems.append(
+                "the config (or a terrain preset) differs from the one the run started with"
+            )
         saved_commit = (meta.get("code") or {}).get("git_commit")
         now_commit = code_version().get("git_commit")
         if saved_commit and now_commit and saved_commit != now_commit:
             problems.append(f"the code differs (run: {saved_commit[:10]}, now: {now_commit[:10]})")
         if problems and not force:
-            raise RunError("cannot resume: " + "; ".join(problems) + ". Use --force to resume anyway (it is recorded).")
+            raise RunError(
+                "cannot resume: "
+                + "; ".join(problems)
+                + ". Use --force to resume anyway (it is recorded)."
+            )
         self.update_meta(
             status="running",
             heartbeat_at=_now(),
-            resumes=[*meta.get("resumes", []), {"at": _now(), "forced": bool(problems), "reasons": problems}],
+            resumes=[
+                *meta.get("resumes", []),
+                {"at": _now(), "forced": bool(problems), "reasons": problems},
+            ],
         )
 
 
@@ -433,6 +494,7 @@ def run_experiment(
     cache_dir: Path | None = None,
     progress: Any = None,
     argv: list[str] | None = None,
+    backend_factory: BackendFactory = make_backend,
 ) -> RunOutcome:
     """Carry out every scoop of an experiment into ``run_dir``.
 
@@ -445,6 +507,7 @@ def run_experiment(
         cache_dir: where settled beds are cached.
         progress: an object with ``start(tasks)``, ``advance(record)`` and ``stop()``, or None.
         argv: the command line, for meta.json.
+        backend_factory: builds backends (tests pass a fake; workers always use the real one).
 
     Returns:
         The outcome with the per-condition summary.
@@ -467,7 +530,9 @@ def run_experiment(
     ran = 0
     status = "failed"
     try:
-        for record, csv_bytes in _results(loaded, todo, workers, cache_dir, loaded.experiment.name):
+        for record, csv_bytes in _results(
+            loaded, todo, workers, cache_dir, loaded.experiment.name, backend_factory
+        ):
             write_scoop(run_dir, record, csv_bytes)
             ran += 1
             folder.update_meta(heartbeat_at=_now())

@@ -27,7 +27,7 @@ class UnreachablePoseError(BackendError):
     """
 
 
-class SafetyViolation(BackendError):
+class SafetyViolationError(BackendError):
     """A commanded pose violated the workspace, speed or step limits; it was not sent."""
 
 
@@ -104,7 +104,7 @@ class Backend(ABC):
 
         Raises:
             UnreachablePoseError: no IK solution within the joint limits.
-            SafetyViolation: the pose failed a safety check and was not sent (hardware).
+            SafetyViolationError: the pose failed a safety check and was not sent (hardware).
             BackendError: lost connection, divergence.
         """
 

@@ -13,7 +13,12 @@ from typing import Annotated, Any
 
 from pydantic import BeforeValidator
 
-_BINARY = {ast.Add: operator.add, ast.Sub: operator.sub, ast.Mult: operator.mul, ast.Div: operator.truediv}
+_BINARY = {
+    ast.Add: operator.add,
+    ast.Sub: operator.sub,
+    ast.Mult: operator.mul,
+    ast.Div: operator.truediv,
+}
 _UNARY = {ast.UAdd: operator.pos, ast.USub: operator.neg}
 _MAX_EXPRESSION_CHARS = 64
 
@@ -51,7 +56,9 @@ def parse_angle_expression(text: str) -> float:
             return _BINARY[type(node.op)](left, right)
         if isinstance(node, ast.UnaryOp) and type(node.op) in _UNARY:
             return _UNARY[type(node.op)](value(node.operand))
-        raise ValueError(f"not a number or an expression of pi: {text!r} (allowed: numbers, pi, + - * / ( ))")
+        raise ValueError(
+            f"not a number or an expression of pi: {text!r} (allowed: numbers, pi, + - * / ( ))"
+        )
 
     result = value(tree)
     if not math.isfinite(result):

@@ -28,7 +28,8 @@ class TerrainRef(_Strict):
 
     preset: str = Field("pebbles", min_length=1, max_length=64, pattern=r"^[A-Za-z0-9_\-]+$")
     overrides: dict[str, Any] = Field(
-        default_factory=dict, description="Nested fields of the preset to replace, e.g. {particle: {friction: 0.9}}."
+        default_factory=dict,
+        description="Nested fields of the preset to replace, e.g. {particle: {friction: 0.9}}.",
     )
 
 
@@ -41,10 +42,18 @@ class ScoopConfig(_Strict):
         max_length=64,
         description="Penetration points p (x, y) on the terrain surface; trial i uses point i mod n.",
     )
-    start_jitter_m: float = Field(0.01, ge=0.0, le=0.05, description="Uniform random offset of p per trial (seeded).")
-    surface_z_m: float = Field(0.0, ge=-0.5, le=0.5, description="World height of the terrain surface.")
-    heading_rad: Angle = Field(0.0, ge=-math.pi, le=math.pi, description="theta_base: drag direction about world z.")
-    depth_m: float = Field(0.07, gt=0.0, le=0.18, description="d: penetration depth below the surface.")
+    start_jitter_m: float = Field(
+        0.01, ge=0.0, le=0.05, description="Uniform random offset of p per trial (seeded)."
+    )
+    surface_z_m: float = Field(
+        0.0, ge=-0.5, le=0.5, description="World height of the terrain surface."
+    )
+    heading_rad: Angle = Field(
+        0.0, ge=-math.pi, le=math.pi, description="theta_base: drag direction about world z."
+    )
+    depth_m: float = Field(
+        0.07, gt=0.0, le=0.18, description="d: penetration depth below the surface."
+    )
     drag_length_m: float = Field(0.25, ge=0.0, le=0.6, description="l: horizontal drag at depth.")
     attack_angle_rad: Angle = Field(
         5 * math.pi / 6,
@@ -59,21 +68,37 @@ class ScoopConfig(_Strict):
         le=math.pi / 2,
         description="beta: scoop pitch at the end of the scoop phase (negative = tip raised).",
     )
-    lift_height_m: float = Field(0.10, gt=0.0, le=0.4, description="h: end height of the tip above the surface.")
-    penetrate_speed_m_s: float = Field(0.04, gt=0.0, le=0.25, description="Tip speed along the penetration path.")
+    lift_height_m: float = Field(
+        0.10, gt=0.0, le=0.4, description="h: end height of the tip above the surface."
+    )
+    penetrate_speed_m_s: float = Field(
+        0.04, gt=0.0, le=0.25, description="Tip speed along the penetration path."
+    )
     drag_speed_m_s: float = Field(0.05, gt=0.0, le=0.25, description="Tip speed along the drag.")
-    scoop_duration_s: float = Field(1.5, gt=0.0, le=10.0, description="Time to rotate the pitch to beta.")
+    scoop_duration_s: float = Field(
+        1.5, gt=0.0, le=10.0, description="Time to rotate the pitch to beta."
+    )
     lift_speed_m_s: float = Field(0.05, gt=0.0, le=0.25, description="Vertical speed of the lift.")
 
 
 class PrimitivesConfig(_Strict):
     """Swivel, twist and dive (paper: Swivel, Twist and Dive Primitive). All zero = plain PDS."""
 
-    swivel_amplitude_rad: Angle = Field(0.0, ge=0.0, le=math.pi / 3, description="A_swivel (paper: pi/16, pi/8, 3pi/16).")
-    swivel_frequency_hz: float = Field(0.5, gt=0.0, le=5.0, description="f_swivel (paper: 0.5, 1, 2 Hz).")
-    twist_amplitude_rad: Angle = Field(0.0, ge=0.0, le=math.pi / 3, description="A_twist (paper: pi/12, pi/6, pi/4).")
-    twist_frequency_hz: float = Field(0.5, gt=0.0, le=5.0, description="f_twist (paper: 0.5, 1, 2 Hz).")
-    dive_curve: float = Field(0.0, ge=0.0, le=1.0, description="s: 0 = PDS, 1 = fully smoothed Bezier path.")
+    swivel_amplitude_rad: Angle = Field(
+        0.0, ge=0.0, le=math.pi / 3, description="A_swivel (paper: pi/16, pi/8, 3pi/16)."
+    )
+    swivel_frequency_hz: float = Field(
+        0.5, gt=0.0, le=5.0, description="f_swivel (paper: 0.5, 1, 2 Hz)."
+    )
+    twist_amplitude_rad: Angle = Field(
+        0.0, ge=0.0, le=math.pi / 3, description="A_twist (paper: pi/12, pi/6, pi/4)."
+    )
+    twist_frequency_hz: float = Field(
+        0.5, gt=0.0, le=5.0, description="f_twist (paper: 0.5, 1, 2 Hz)."
+    )
+    dive_curve: float = Field(
+        0.0, ge=0.0, le=1.0, description="s: 0 = PDS, 1 = fully smoothed Bezier path."
+    )
 
 
 class ImpedanceConfig(_Strict):
@@ -84,8 +109,12 @@ class ImpedanceConfig(_Strict):
     stiffness_rotational_nm_rad: float = Field(80.0, gt=0.0, le=1e4)
     damping_linear_ns_m: float = Field(330.0, ge=0.0, le=1e5)
     damping_rotational_nms_rad: float = Field(12.0, ge=0.0, le=1e4)
-    mass_linear_kg: float = Field(1.0, gt=0.0, le=1e3, description="M on the translational axes (paper: identity).")
-    inertia_rotational_kg_m2: float = Field(1.0, gt=0.0, le=1e3, description="M on the rotational axes (paper: identity).")
+    mass_linear_kg: float = Field(
+        1.0, gt=0.0, le=1e3, description="M on the translational axes (paper: identity)."
+    )
+    inertia_rotational_kg_m2: float = Field(
+        1.0, gt=0.0, le=1e3, description="M on the rotational axes (paper: identity)."
+    )
 
 
 class RAICConfig(ImpedanceConfig):
@@ -96,8 +125,12 @@ class RAICConfig(ImpedanceConfig):
     """
 
     type: Literal["raic"] = "raic"  # type: ignore[assignment]
-    f_max_n: float = Field(60.0, gt=0.0, le=1000.0, description="Force that trips the P-stop (paper: 60 N).")
-    t_max_nm: float = Field(10.0, gt=0.0, le=200.0, description="Torque that trips the P-stop (paper: 10 Nm).")
+    f_max_n: float = Field(
+        60.0, gt=0.0, le=1000.0, description="Force that trips the P-stop (paper: 60 N)."
+    )
+    t_max_nm: float = Field(
+        10.0, gt=0.0, le=200.0, description="Torque that trips the P-stop (paper: 10 Nm)."
+    )
     cutoff_force_n: float | None = Field(None, ge=0.0)
     cutoff_torque_nm: float | None = Field(None, ge=0.0)
     scale_force_per_n: float | None = Field(None, gt=0.0)
@@ -134,12 +167,20 @@ class Condition(Setup):
     name: str = Field(min_length=1, max_length=120, pattern=r"^[A-Za-z0-9_.=\-+]+$")
     description: str = ""
     method: str | None = Field(
-        None, max_length=80, description="What a report row calls this condition (default: its name); "
-        "conditions of one method on several terrains share it."
+        None,
+        max_length=80,
+        description="What a report row calls this condition (default: its name); "
+        "conditions of one method on several terrains share it.",
     )
-    trials: int | None = Field(None, ge=1, le=10000, description="Scoops of this condition (default: the experiment's trials).")
+    trials: int | None = Field(
+        None,
+        ge=1,
+        le=10000,
+        description="Scoops of this condition (default: the experiment's trials).",
+    )
     grid_point: dict[str, Any] = Field(
-        default_factory=dict, description="Filled in by the grid expansion: the swept fields and their values."
+        default_factory=dict,
+        description="Filled in by the grid expansion: the swept fields and their values.",
     )
 
 
@@ -182,4 +223,6 @@ class Experiment(Setup):
         for c in self.conditions:
             if c.name == name:
                 return c
-        raise KeyError(f"no condition {name!r}; the config has: {', '.join(c.name for c in self.conditions)}")
+        raise KeyError(
+            f"no condition {name!r}; the config has: {', '.join(c.name for c in self.conditions)}"
+        )

@@ -103,7 +103,9 @@ def validate_raw(
     """Validate already-parsed config data (see :func:`load_experiment`)."""
     file = str(source) if source else ""
     if not isinstance(raw, dict):
-        raise ConfigError([Problem("", f"the file must be a mapping of fields, got {_kind(raw)}", 1, file)])
+        raise ConfigError(
+            [Problem("", f"the file must be a mapping of fields, got {_kind(raw)}", 1, file)]
+        )
     raw = copy.deepcopy(raw)
     problems: list[Problem] = []
     for item in sets:
@@ -136,15 +138,25 @@ def validate_raw(
             condition = Condition.model_validate(merged)
         except ValidationError as exc:
             problems += [
-                _locate(p, spec, lines, file) for p in _problems_from(exc, (), lines, file, locate=False)
+                _locate(p, spec, lines, file)
+                for p in _problems_from(exc, (), lines, file, locate=False)
             ]
             continue
         # The swept values as validated (``pi/16`` becomes 0.196...), for reports and figures.
         point = {key: _value_at(condition, key.split(".")) for key in spec.grid_point}
-        conditions.append(condition.model_copy(update={"grid_point": point}) if point else condition)
+        conditions.append(
+            condition.model_copy(update={"grid_point": point}) if point else condition
+        )
     names = [c.name for c in conditions]
     for name in sorted({n for n in names if names.count(n) > 1}):
-        problems.append(Problem("conditions", f"condition name {name!r} appears twice", lines.get(("conditions",)), file))
+        problems.append(
+            Problem(
+                "conditions",
+                f"condition name {name!r} appears twice",
+                lines.get(("conditions",)),
+                file,
+            )
+        )
 
     # 3. Terrain presets (after overrides), once per distinct terrain.
     if not expanded and top is not None:
@@ -196,9 +208,13 @@ def _read_yaml_file(path: Path) -> tuple[Any, dict[Path_, int]]:
     try:
         data = path.read_bytes()
     except OSError as exc:
-        raise ConfigError([Problem("", f"cannot read {path}: {exc.strerror}", None, file)]) from None
+        raise ConfigError(
+            [Problem("", f"cannot read {path}: {exc.strerror}", None, file)]
+        ) from None
     if len(data) > MAX_FILE_BYTES:
-        raise ConfigError([Problem("", f"{path} is larger than {MAX_FILE_BYTES} bytes", None, file)])
+        raise ConfigError(
+            [Problem("", f"{path} is larger than {MAX_FILE_BYTES} bytes", None, file)]
+        )
     try:
         text = data.decode("utf-8")
     except UnicodeDecodeError as exc:
@@ -210,7 +226,9 @@ def _read_yaml_file(path: Path) -> tuple[Any, dict[Path_, int]]:
         raise ConfigError([Problem("", str(exc), exc.line, file)]) from None
 
 
-def _apply_includes(raw: Any, lines: dict[Path_, int], path: Path, depth: int = 0) -> tuple[Any, dict[Path_, int]]:
+def _apply_includes(
+    raw: Any, lines: dict[Path_, int], path: Path, depth: int = 0
+) -> tuple[Any, dict[Path_, int]]:
     """Merge ``include: [...]`` fragments under the including file (the file's own values win)."""
     if not isinstance(raw, dict) or "include" not in raw:
         return raw, lines
@@ -218,16 +236,43 @@ def _apply_includes(raw: Any, lines: dict[Path_, int], path: Path, depth: int = 
     if isinstance(includes, str):
         includes = [includes]
     if not isinstance(includes, list) or not all(isinstance(i, str) for i in includes):
-        raise ConfigError([Problem("include", "must be a file name or a list of file names", lines.get(("include",)), str(path))])
+        raise ConfigError(
+            [
+                Problem(
+                    "include",
+                    "must be a file name or a list of file names",
+                    lines.get(("include",)),
+                    str(path),
+                )
+            ]
+        )
     if depth > 8:
-        raise ConfigError([Problem("include", "includes nested more than 8 deep (a cycle?)", lines.get(("include",)), str(path))])
+        raise ConfigError(
+            [
+                Problem(
+                    "include",
+                    "includes nested more than 8 deep (a cycle?)",
+                    lines.get(("include",)),
+                    str(path),
+                )
+            ]
+        )
     merged: dict[str, Any] = {}
     for i, name in enumerate(includes):
         fragment_path = (path.parent / name).resolve()
         fragment, fragment_lines = _read_yaml_file(fragment_path)
         fragment, _ = _apply_includes(fragment, fragment_lines, fragment_path, depth + 1)
         if not isinstance(fragment, dict):
-            raise ConfigError([Problem(f"include[{i}]", f"{name} must hold a mapping", lines.get(("include", i)), str(path))])
+            raise ConfigError(
+                [
+                    Problem(
+                        f"include[{i}]",
+                        f"{name} must hold a mapping",
+                        lines.get(("include", i)),
+                        str(path),
+                    )
+                ]
+            )
         merged = _deep_merge(merged, fragment)
     return _deep_merge(merged, raw), lines
 
@@ -256,7 +301,12 @@ def _apply_set(raw: dict[str, Any], item: str) -> None:
         node = node.setdefault(k, {})
     last = keys[-1]
     if isinstance(node, dict):
-        if last == "type" and len(keys) >= 2 and keys[-2] in TYPED_SECTIONS and node.get("type") != value:
+        if (
+            last == "type"
+            and len(keys) >= 2
+            and keys[-2] in TYPED_SECTIONS
+            and node.get("type") != value
+        ):
             allowed = TYPED_SECTIONS[keys[-2]].get(str(value))
             if allowed is not None:
                 for k in [k for k in node if k not in allowed.model_fields]:
@@ -282,44 +332,100 @@ class _ConditionSpec:
     grid_paths: tuple[str, ...]
 
 
-def _expand(conditions_raw: Any, grid_raw: Any, lines: dict[Path_, int], file: str, problems: list[Problem]) -> list[_ConditionSpec]:
+def _expand(
+    conditions_raw: Any, grid_raw: Any, lines: dict[Path_, int], file: str, problems: list[Problem]
+) -> list[_ConditionSpec]:
     specs: list[_ConditionSpec] = []
     if conditions_raw is not None:
         if not isinstance(conditions_raw, list):
-            problems.append(Problem("conditions", f"must be a list of conditions, got {_kind(conditions_raw)}", lines.get(("conditions",)), file))
+            problems.append(
+                Problem(
+                    "conditions",
+                    f"must be a list of conditions, got {_kind(conditions_raw)}",
+                    lines.get(("conditions",)),
+                    file,
+                )
+            )
             return []
         for i, c in enumerate(conditions_raw):
             if not isinstance(c, dict):
-                problems.append(Problem(f"conditions[{i}]", f"must be a mapping with a name, got {_kind(c)}", lines.get(("conditions", i)), file))
+                problems.append(
+                    Problem(
+                        f"conditions[{i}]",
+                        f"must be a mapping with a name, got {_kind(c)}",
+                        lines.get(("conditions", i)),
+                        file,
+                    )
+                )
                 continue
             name = c.get("name")
             if not isinstance(name, str) or not name:
-                problems.append(Problem(f"conditions[{i}].name", "required text field is missing", lines.get(("conditions", i)), file))
+                problems.append(
+                    Problem(
+                        f"conditions[{i}].name",
+                        "required text field is missing",
+                        lines.get(("conditions", i)),
+                        file,
+                    )
+                )
                 continue
             overrides = {k: v for k, v in c.items() if k not in ("name", "description")}
             description = c.get("description", "")
             specs.append(
-                _ConditionSpec(name, description if isinstance(description, str) else "", overrides, {}, i, (), ())
+                _ConditionSpec(
+                    name,
+                    description if isinstance(description, str) else "",
+                    overrides,
+                    {},
+                    i,
+                    (),
+                    (),
+                )
             )
     if grid_raw is None:
         return specs
     if not isinstance(grid_raw, dict) or not grid_raw:
-        problems.append(Problem("grid", "must map dotted field names to lists of values", lines.get(("grid",)), file))
+        problems.append(
+            Problem(
+                "grid", "must map dotted field names to lists of values", lines.get(("grid",)), file
+            )
+        )
         return specs
     axes: list[tuple[str, list[Any]]] = []
     for key, values in grid_raw.items():
         if not isinstance(values, list) or not values:
-            problems.append(Problem(f"grid.{key}", "must be a non-empty list of values", lines.get(("grid", key)), file))
+            problems.append(
+                Problem(
+                    f"grid.{key}",
+                    "must be a non-empty list of values",
+                    lines.get(("grid", key)),
+                    file,
+                )
+            )
             continue
         if key.split(".")[0] not in SETUP_KEYS:
-            problems.append(Problem(f"grid.{key}", f"must start with one of {', '.join(SETUP_KEYS)}", lines.get(("grid", key)), file))
+            problems.append(
+                Problem(
+                    f"grid.{key}",
+                    f"must start with one of {', '.join(SETUP_KEYS)}",
+                    lines.get(("grid", key)),
+                    file,
+                )
+            )
             continue
         axes.append((key, values))
     if len(axes) != len(grid_raw):
         return specs
     total = math.prod(len(v) for _, v in axes) * max(1, len(specs))
     if total > MAX_GRID_POINTS:
-        problems.append(Problem("grid", f"expands to {total} conditions; the limit is {MAX_GRID_POINTS}", lines.get(("grid",)), file))
+        problems.append(
+            Problem(
+                "grid",
+                f"expands to {total} conditions; the limit is {MAX_GRID_POINTS}",
+                lines.get(("grid",)),
+                file,
+            )
+        )
         return specs
     parents = specs or [_ConditionSpec("", "", {}, {}, None, (), ())]
     out = []
@@ -333,7 +439,17 @@ def _expand(conditions_raw: Any, grid_raw: Any, lines: dict[Path_, int], file: s
                 point[key] = values[j]
                 label.append(f"{key.split('.')[-1]}={_label(values[j])}")
             name = "+".join(([parent.name] if parent.name else []) + label)
-            out.append(_ConditionSpec(name, parent.description, overrides, point, parent.index, combo, tuple(k for k, _ in axes)))
+            out.append(
+                _ConditionSpec(
+                    name,
+                    parent.description,
+                    overrides,
+                    point,
+                    parent.index,
+                    combo,
+                    tuple(k for k, _ in axes),
+                )
+            )
     return out
 
 
@@ -386,7 +502,12 @@ def _deep_merge(base: dict[str, Any], over: dict[str, Any]) -> dict[str, Any]:
 
 
 def _resolve_terrain(
-    preset: str, overrides: dict[str, Any], where: Path_, lines: dict[Path_, int], file: str, problems: list[Problem]
+    preset: str,
+    overrides: dict[str, Any],
+    where: Path_,
+    lines: dict[Path_, int],
+    file: str,
+    problems: list[Problem],
 ) -> TerrainPreset | None:
     preset_file = PRESET_DIR / f"{preset}.yaml"
     if not preset_file.is_file():
@@ -395,7 +516,8 @@ def _resolve_terrain(
         problems.append(
             Problem(
                 _fmt(where + ("preset",)),
-                f"unknown terrain preset {preset!r}" + (f" (did you mean {hint[0]!r}?)" if hint else "")
+                f"unknown terrain preset {preset!r}"
+                + (f" (did you mean {hint[0]!r}?)" if hint else "")
                 + f"; shipped presets: {', '.join(known)}",
                 lines.get(where + ("preset",)) or lines.get(where),
                 file,
@@ -405,10 +527,24 @@ def _resolve_terrain(
     try:
         data, _ = load_yaml_with_lines(preset_file.read_text(encoding="utf-8"))
     except YamlError as exc:
-        problems.append(Problem(_fmt(where + ("preset",)), f"preset file {preset_file.name} is broken: {exc}", exc.line, file))
+        problems.append(
+            Problem(
+                _fmt(where + ("preset",)),
+                f"preset file {preset_file.name} is broken: {exc}",
+                exc.line,
+                file,
+            )
+        )
         return None
     if not isinstance(data, dict):
-        problems.append(Problem(_fmt(where + ("preset",)), f"preset file {preset_file.name} must hold a mapping", None, file))
+        problems.append(
+            Problem(
+                _fmt(where + ("preset",)),
+                f"preset file {preset_file.name} must hold a mapping",
+                None,
+                file,
+            )
+        )
         return None
     merged = _deep_merge(data, overrides)
     try:
@@ -416,7 +552,14 @@ def _resolve_terrain(
     except ValidationError as exc:
         for p in _problems_from(exc, (), {}, file):
             loc = tuple(p.path.replace("[", ".").replace("]", "").split(".")) if p.path else ()
-            problems.append(Problem(_fmt(where + ("overrides",)) + "." + p.path, p.message, lines.get(where + ("overrides",) + loc) or lines.get(where), file))
+            problems.append(
+                Problem(
+                    _fmt(where + ("overrides",)) + "." + p.path,
+                    p.message,
+                    lines.get(where + ("overrides",) + loc) or lines.get(where),
+                    file,
+                )
+            )
         return None
 
 
@@ -429,7 +572,9 @@ def _terrain_path(spec: _ConditionSpec | None) -> Path_:
 # --------------------------------------------------------------------------- error messages
 
 
-def _problems_from(exc: ValidationError, prefix: Path_, lines: dict[Path_, int], file: str, locate: bool = True) -> list[Problem]:
+def _problems_from(
+    exc: ValidationError, prefix: Path_, lines: dict[Path_, int], file: str, locate: bool = True
+) -> list[Problem]:
     out = []
     for err in exc.errors(include_url=False):
         loc = tuple(x for x in err["loc"] if not _is_union_tag(x))
@@ -533,7 +678,9 @@ def _did_you_mean(err: dict[str, Any]) -> str:
     if model is None or not isinstance(name, str):
         return ""
     hint = difflib.get_close_matches(name, list(model.model_fields), n=1)
-    return f" (did you mean {hint[0]!r}?)" if hint else f" (allowed: {', '.join(model.model_fields)})"
+    return (
+        f" (did you mean {hint[0]!r}?)" if hint else f" (allowed: {', '.join(model.model_fields)})"
+    )
 
 
 def _model_at(loc: tuple[Any, ...]) -> type[BaseModel] | None:
@@ -580,7 +727,9 @@ def _show(value: Any) -> str:
 
 
 def _kind(value: Any) -> str:
-    return {dict: "a mapping", list: "a list", str: "text", type(None): "nothing"}.get(type(value), type(value).__name__)
+    return {dict: "a mapping", list: "a list", str: "text", type(None): "nothing"}.get(
+        type(value), type(value).__name__
+    )
 
 
 def _dedupe(problems: list[Problem]) -> list[Problem]:

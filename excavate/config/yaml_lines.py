@@ -66,7 +66,9 @@ def load_yaml_with_lines(text: str) -> tuple[Any, dict[Path_, int]]:
             out: dict[str, Any] = {}
             for key_node, value_node in n.value:
                 if key_node.tag == "tag:yaml.org,2002:merge":
-                    raise YamlError("YAML merge keys (<<) are not supported", key_node.start_mark.line + 1)
+                    raise YamlError(
+                        "YAML merge keys (<<) are not supported", key_node.start_mark.line + 1
+                    )
                 key = convert(key_node, path, depth + 1)
                 if not isinstance(key, str):
                     raise YamlError(f"keys must be text, got {key!r}", key_node.start_mark.line + 1)

@@ -92,6 +92,8 @@ class AdmittanceController:
         """
         e = pose_diff(target, self.pose)
         dt = self.dt_s
-        self.velocity = (self.velocity + dt * (wrench + self.gains.stiffness * e) * self._inv_m) * self._damping_factor
+        self.velocity = (
+            self.velocity + dt * (wrench + self.gains.stiffness * e) * self._inv_m
+        ) * self._damping_factor
         self.pose = pose_int(self.pose, self.velocity * dt)
         return self.pose

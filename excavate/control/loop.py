@@ -29,7 +29,7 @@ SETTLE_S = 0.5  # hold the final target this long after the plan ends
 MIN_WITHDRAW_M = 0.05
 
 
-class NonFiniteInput(RuntimeError):
+class NonFiniteInputError(RuntimeError):
     """The backend reported a NaN or infinite pose or wrench."""
 
 
@@ -72,7 +72,9 @@ class TargetPolicy:
     """Where the admittance spring pulls: the plan (impedance) or RAIC's attractor."""
 
     def __init__(self, controller: ImpedanceConfig | RAICConfig) -> None:
-        self._raic = RAICParams.from_config(controller) if isinstance(controller, RAICConfig) else None
+        self._raic = (
+            RAICParams.from_config(controller) if isinstance(controller, RAICConfig) else None
+        )
         self.attractor = np.eye(4)
 
     def reset(self, measured_pose: np.ndarray) -> None:
@@ -170,7 +172,9 @@ def run_scoop(
 
 def _guard(pose: np.ndarray, wrench: np.ndarray) -> None:
     if not (np.all(np.isfinite(pose)) and np.all(np.isfinite(wrench))):
-        raise NonFiniteInput("non-finite pose or wrench from the backend: the scoop was stopped at once")
+        raise NonFiniteInputError(
+            "non-finite pose or wrench from the backend: the scoop was stopped at once"
+        )
 
 
 def _fill_row(
@@ -192,7 +196,12 @@ def _fill_row(
 
 def _timing(periods: np.ndarray, dt: float) -> dict[str, float | int | bool]:
     if len(periods) == 0:
-        return {"period_mean_ms": 0.0, "period_p99_ms": 0.0, "period_max_ms": 0.0, "deadline_misses": 0}
+        return {
+            "period_mean_ms": 0.0,
+            "period_p99_ms": 0.0,
+            "period_max_ms": 0.0,
+            "deadline_misses": 0,
+        }
     ms = periods * 1e3
     return {
         "period_mean_ms": float(np.mean(ms)),

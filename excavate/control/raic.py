@@ -65,8 +65,14 @@ class RAICParams:
         return cls(
             cutoff=pick(rule.cutoff, cfg.cutoff_force_n, cfg.cutoff_torque_nm),
             scale=pick(rule.scale, cfg.scale_force_per_n, cfg.scale_torque_per_nm),
-            feedback_cutoff=pick(rule.feedback_cutoff, cfg.feedback_cutoff_force_n, cfg.feedback_cutoff_torque_nm),
-            feedback_scale=pick(rule.feedback_scale, cfg.feedback_scale_force_per_n, cfg.feedback_scale_torque_per_nm),
+            feedback_cutoff=pick(
+                rule.feedback_cutoff, cfg.feedback_cutoff_force_n, cfg.feedback_cutoff_torque_nm
+            ),
+            feedback_scale=pick(
+                rule.feedback_scale,
+                cfg.feedback_scale_force_per_n,
+                cfg.feedback_scale_torque_per_nm,
+            ),
         )
 
 

@@ -12,7 +12,11 @@ from excavate.config import ConfigError, load_experiment
 from excavate.config.angles import parse_angle_expression
 
 REPO = Path(__file__).resolve().parents[2]
-SHIPPED = sorted(p for p in (REPO / "configs").rglob("*.yaml") if "terrains" not in p.parts and "reference" not in p.parts)
+SHIPPED = sorted(
+    p
+    for p in (REPO / "configs").rglob("*.yaml")
+    if "terrains" not in p.parts and "reference" not in p.parts
+)
 runner = CliRunner()
 
 
@@ -40,7 +44,13 @@ def test_paper_defaults():
 
 @pytest.mark.parametrize(
     "text,value",
-    [("5*pi/6", 5 * math.pi / 6), ("pi/16", math.pi / 16), ("-pi/6", -math.pi / 6), ("0.5", 0.5), ("3*(pi/16)", 3 * math.pi / 16)],
+    [
+        ("5*pi/6", 5 * math.pi / 6),
+        ("pi/16", math.pi / 16),
+        ("-pi/6", -math.pi / 6),
+        ("0.5", 0.5),
+        ("3*(pi/16)", 3 * math.pi / 16),
+    ],
 )
 def test_angle_expressions(text, value):
     assert parse_angle_expression(text) == pytest.approx(value)
@@ -60,11 +70,15 @@ def problems_of(tmp_path, text, sets=()):
 
 def test_out_of_range_value_names_the_condition_field_and_line(tmp_path):
     text = "name: x\nconditions:\n  - name: a\n  - name: b\n  - name: c\n    controller:\n      type: raic\n      stiffness_linear_n_m: -1\n"
-    assert problems_of(tmp_path, text) == ["conditions[2].controller.stiffness_linear_n_m: must be > 0.0, got -1 (line 8)"]
+    assert problems_of(tmp_path, text) == [
+        "conditions[2].controller.stiffness_linear_n_m: must be > 0.0, got -1 (line 8)"
+    ]
 
 
 def test_negative_depth(tmp_path):
-    assert problems_of(tmp_path, "name: x\nscoop:\n  depth_m: -0.05\n") == ["scoop.depth_m: must be > 0.0, got -0.05 (line 3)"]
+    assert problems_of(tmp_path, "name: x\nscoop:\n  depth_m: -0.05\n") == [
+        "scoop.depth_m: must be > 0.0, got -0.05 (line 3)"
+    ]
 
 
 def test_dive_curve_outside_unit_interval(tmp_path):
@@ -103,7 +117,10 @@ def test_unknown_terrain_preset(tmp_path):
 
 
 def test_terrain_override_validated_against_the_preset_model(tmp_path):
-    (p,) = problems_of(tmp_path, "name: x\nterrain:\n  preset: pebbles\n  overrides:\n    particle: {friction: -1}\n")
+    (p,) = problems_of(
+        tmp_path,
+        "name: x\nterrain:\n  preset: pebbles\n  overrides:\n    particle: {friction: -1}\n",
+    )
     assert p.startswith("terrain.overrides.particle.friction: must be >= 0.0")
 
 
@@ -113,15 +130,20 @@ def test_grid_value_error_points_at_the_grid_entry(tmp_path):
 
 
 def test_set_override_is_validated_like_the_file(tmp_path):
-    assert problems_of(tmp_path, "name: x\n", sets=["scoop.depth_m=-1"])[0].startswith("scoop.depth_m: must be > 0.0")
-    e = load_experiment(write(tmp_path, "name: x\n"), ["scoop.depth_m=0.06", "primitives.swivel_amplitude_rad=pi/8"]).experiment
+    assert problems_of(tmp_path, "name: x\n", sets=["scoop.depth_m=-1"])[0].startswith(
+        "scoop.depth_m: must be > 0.0"
+    )
+    e = load_experiment(
+        write(tmp_path, "name: x\n"), ["scoop.depth_m=0.06", "primitives.swivel_amplitude_rad=pi/8"]
+    ).experiment
     assert e.conditions[0].scoop.depth_m == 0.06
     assert e.conditions[0].primitives.swivel_amplitude_rad == pytest.approx(math.pi / 8)
 
 
 def test_set_backend_type_switch_drops_sim_only_fields(tmp_path):
     e = load_experiment(
-        write(tmp_path, "name: x\nbackend: {type: sim, bed_variants: 2}\n"), ["backend.type=ur5e", "backend.host=127.0.0.1"]
+        write(tmp_path, "name: x\nbackend: {type: sim, bed_variants: 2}\n"),
+        ["backend.type=ur5e", "backend.host=127.0.0.1"],
     ).experiment
     assert e.backend.type == "ur5e" and e.backend.host == "127.0.0.1"
 
@@ -138,13 +160,24 @@ def test_conditions_override_base_and_grid_expands(tmp_path):
         "raic+swivel_amplitude_rad=0",
         "raic+swivel_amplitude_rad=0.1963",
     ]
-    assert e.conditions[3].controller.type == "raic" and e.conditions[3].primitives.swivel_frequency_hz == 1.0
-    assert e.conditions[1].grid_point == {"primitives.swivel_amplitude_rad": pytest.approx(math.pi / 16)}
+    assert (
+        e.conditions[3].controller.type == "raic"
+        and e.conditions[3].primitives.swivel_frequency_hz == 1.0
+    )
+    assert e.conditions[1].grid_point == {
+        "primitives.swivel_amplitude_rad": pytest.approx(math.pi / 16)
+    }
 
 
 def test_include_fragment_is_merged_under_the_file(tmp_path):
-    write(tmp_path, "controller: {type: impedance, stiffness_linear_n_m: 900, damping_linear_ns_m: 400}\n", "gains.yaml")
-    e = load_experiment(write(tmp_path, "include: gains.yaml\nname: x\ncontroller: {damping_linear_ns_m: 350}\n")).experiment
+    write(
+        tmp_path,
+        "controller: {type: impedance, stiffness_linear_n_m: 900, damping_linear_ns_m: 400}\n",
+        "gains.yaml",
+    )
+    e = load_experiment(
+        write(tmp_path, "include: gains.yaml\nname: x\ncontroller: {damping_linear_ns_m: 350}\n")
+    ).experiment
     assert e.conditions[0].controller.stiffness_linear_n_m == 900
     assert e.conditions[0].controller.damping_linear_ns_m == 350
 
@@ -152,7 +185,11 @@ def test_include_fragment_is_merged_under_the_file(tmp_path):
 def test_yaml_bomb_is_refused(tmp_path):
     bomb = "a: &a [x, x, x, x, x, x, x, x, x, x]\n"
     for i in range(1, 9):
-        bomb += f"{chr(97 + i)}: &{chr(97 + i)} [" + ", ".join(f"*{chr(96 + i)}" for _ in range(10)) + "]\n"
+        bomb += (
+            f"{chr(97 + i)}: &{chr(97 + i)} ["
+            + ", ".join(f"*{chr(96 + i)}" for _ in range(10))
+            + "]\n"
+        )
     (p,) = problems_of(tmp_path, bomb)
     assert "expands to more than" in p
 
@@ -184,7 +221,9 @@ def test_cli_schema_is_json_schema_with_the_fields():
     result = runner.invoke(app, ["schema"])
     assert result.exit_code == 0
     schema = json.loads(result.output)
-    assert {"scoop", "primitives", "controller", "backend", "conditions", "grid"} <= set(schema["properties"])
+    assert {"scoop", "primitives", "controller", "backend", "conditions", "grid"} <= set(
+        schema["properties"]
+    )
 
 
 def test_cli_plan_bad_config_is_exit_2(tmp_path):

@@ -20,7 +20,11 @@ from excavate.geometry import (
 )
 
 finite = st.floats(-2.0, 2.0, allow_nan=False)
-unit = st.tuples(finite, finite, finite).filter(lambda v: np.linalg.norm(v) > 1e-3).map(lambda v: np.array(v) / np.linalg.norm(v))
+unit = (
+    st.tuples(finite, finite, finite)
+    .filter(lambda v: np.linalg.norm(v) > 1e-3)
+    .map(lambda v: np.array(v) / np.linalg.norm(v))
+)
 
 
 def random_pose(rng):
@@ -82,7 +86,9 @@ def test_diff_of_int_is_identity(seed):
     rng = np.random.default_rng(seed)
     A = random_pose(rng)
     axis = rng.normal(size=3)
-    psi = np.concatenate([rng.normal(size=3), axis / np.linalg.norm(axis) * rng.uniform(0, math.pi - 1e-6)])
+    psi = np.concatenate(
+        [rng.normal(size=3), axis / np.linalg.norm(axis) * rng.uniform(0, math.pi - 1e-6)]
+    )
     np.testing.assert_allclose(pose_diff(pose_int(A, psi), A), psi, atol=1e-7)
 
 

@@ -7,14 +7,22 @@ import pytest
 
 from excavate.config.experiment import ImpedanceConfig, RAICConfig
 from excavate.control.impedance import AdmittanceController, ImpedanceGains
-from excavate.control.raic import RAICParams, attractor_step, exit_gain, gate_feedforward, load_damping
+from excavate.control.raic import (
+    RAICParams,
+    attractor_step,
+    exit_gain,
+    gate_feedforward,
+    load_damping,
+)
 from excavate.geometry import pose_diff, pose_from_xyz_rpy
 
 PARAMS = RAICParams.from_limits(f_max_n=60, t_max_nm=10)
 
 
 def line_plan(n=50, step=0.001):
-    return [pose_from_xyz_rpy([0.4 + i * step, 0.0, -0.05], 0.0, math.pi / 3, 0.0) for i in range(n)]
+    return [
+        pose_from_xyz_rpy([0.4 + i * step, 0.0, -0.05], 0.0, math.pi / 3, 0.0) for i in range(n)
+    ]
 
 
 def test_paper_rule_for_cutoffs_and_scales():
@@ -36,10 +44,15 @@ def test_config_defaults_follow_the_rule_and_overrides_apply():
 def test_load_damping_hand_values():
     # force axes: c = 15 N, s = 1/30: 1 up to 15 N, 0.5 at 30 N, 0 from 45 N (= 75% of 60 N).
     f = np.array([10.0, -30.0, 45.0, 0.0, 5.0, -10.0])
-    np.testing.assert_allclose(load_damping(f, PARAMS.cutoff, PARAMS.scale), [1.0, 0.5, 0.0, 1.0, 0.5, 0.0])
+    np.testing.assert_allclose(
+        load_damping(f, PARAMS.cutoff, PARAMS.scale), [1.0, 0.5, 0.0, 1.0, 0.5, 0.0]
+    )
     # feedback: c = 0, s = 1/15 -> 1 - |f|/15
     np.testing.assert_allclose(
-        load_damping(np.array([7.5, 0, 0, 0, 0, 0]), PARAMS.feedback_cutoff, PARAMS.feedback_scale)[0], 0.5
+        load_damping(np.array([7.5, 0, 0, 0, 0, 0]), PARAMS.feedback_cutoff, PARAMS.feedback_scale)[
+            0
+        ],
+        0.5,
     )
 
 
@@ -48,7 +61,10 @@ def test_gate_and_exit_hand_values():
     e = np.array([1.0, -1.0, 1.0, 1.0, 0.0, 0.5])
     np.testing.assert_allclose(gate_feedforward(d, e), [1.0, 0.0, 0.0, 0.0, 2.0, 1.0])
     f = np.array([2.0, -2.0, 0.0, 1.0, 1.0, 1.0])
-    np.testing.assert_allclose(exit_gain(f, np.array([0.5, 0.5, 1, -1, 0, 1])), [math.tanh(1.0), 0, 0, 0, 0, math.tanh(1.0)])
+    np.testing.assert_allclose(
+        exit_gain(f, np.array([0.5, 0.5, 1, -1, 0, 1])),
+        [math.tanh(1.0), 0, 0, 0, 0, math.tanh(1.0)],
+    )
 
 
 def test_zero_wrench_attractor_follows_plan_exactly():
@@ -77,7 +93,9 @@ def test_exit_term_lets_the_attractor_move_along_the_felt_force():
     wrench = np.array([-50.0, 0, 0, 0, 0, 0])
     new = attractor_step(att, plan[10], plan[9], wrench, PARAMS)
     e = pose_diff(plan[10], att)[0]
-    d = pose_diff(plan[9], plan[10])[0]  # the plan steps back too: d e > 0, the gate lets it through
+    d = pose_diff(plan[9], plan[10])[
+        0
+    ]  # the plan steps back too: d e > 0, the gate lets it through
     assert new[0, 3] < att[0, 3]
     # load damping is 0 at 50 N on both terms, so each is scaled by the exit gain tanh(f e)
     assert new[0, 3] - att[0, 3] == pytest.approx(math.tanh(-50.0 * e) * (d + e), rel=1e-9)
@@ -94,7 +112,9 @@ def test_admittance_static_deflection_is_f_over_k():
     wrench = np.array([30.0, 0, 0, 0, 0, 4.0])
     for _ in range(20000):
         pose = ctl.step(target, wrench)
-    assert pose[0, 3] == pytest.approx(30.0 / 750.0, rel=1e-6)  # M x'' = f + K e - B x' at rest: e = -f/K
+    assert pose[0, 3] == pytest.approx(
+        30.0 / 750.0, rel=1e-6
+    )  # M x'' = f + K e - B x' at rest: e = -f/K
     assert pose_diff(pose, target)[5] == pytest.approx(4.0 / 80.0, rel=1e-6)
 
 
