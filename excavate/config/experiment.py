@@ -154,11 +154,17 @@ class PStopLimits(_Strict):
 class Setup(_Strict):
     """The physics of one scoop: what a condition may override."""
 
-    terrain: TerrainRef = Field(default_factory=TerrainRef)
-    scoop: ScoopConfig = Field(default_factory=ScoopConfig)
-    primitives: PrimitivesConfig = Field(default_factory=PrimitivesConfig)
-    controller: Controller = Field(default_factory=ImpedanceConfig)
-    limits: PStopLimits = Field(default_factory=PStopLimits)
+    terrain: TerrainRef = Field(
+        default_factory=TerrainRef, description="Material preset and overrides."
+    )
+    scoop: ScoopConfig = Field(default_factory=ScoopConfig, description="The PDS motion.")
+    primitives: PrimitivesConfig = Field(
+        default_factory=PrimitivesConfig, description="Swivel, twist, dive."
+    )
+    controller: Controller = Field(
+        default_factory=ImpedanceConfig, description="impedance or raic (by type)."
+    )
+    limits: PStopLimits = Field(default_factory=PStopLimits, description="Protective-stop loads.")
 
 
 class Condition(Setup):
@@ -187,12 +193,28 @@ class Condition(Setup):
 class Experiment(Setup):
     """A whole experiment file, after the conditions and grid have been expanded."""
 
-    name: str = Field(min_length=1, max_length=80, pattern=r"^[A-Za-z0-9_\-]+$")
+    name: str = Field(
+        min_length=1,
+        max_length=80,
+        pattern=r"^[A-Za-z0-9_\-]+$",
+        description="Names the run folder runs/<name>/.",
+    )
     description: str = ""
-    seed: int = Field(0, ge=0, lt=2**31)
+    seed: int = Field(
+        0,
+        ge=0,
+        lt=2**31,
+        description="Experiment seed; trial i's seed derives from it and i alone.",
+    )
     trials: int = Field(12, ge=1, le=10000, description="Scoops per condition.")
-    backend: Backend = Field(default_factory=SimBackendConfig)
-    conditions: list[Condition] = Field(default_factory=list, max_length=1000)
+    backend: Backend = Field(
+        default_factory=SimBackendConfig, description="sim or ur5e (discriminated by type)."
+    )
+    conditions: list[Condition] = Field(
+        default_factory=list,
+        max_length=1000,
+        description="Named methods or settings; empty = the base setup alone.",
+    )
 
     @field_validator("conditions")
     @classmethod

@@ -230,3 +230,11 @@ def test_cli_plan_bad_config_is_exit_2(tmp_path):
     p = write(tmp_path, "name: x\nprimitives: {dive_curve: 3}\n")
     result = runner.invoke(app, ["plan", str(p), "--out", str(tmp_path / "plan.csv")])
     assert result.exit_code == 2 and "primitives.dive_curve" in result.output
+
+
+def test_docs_configs_is_current():
+    from excavate.config.reference import render
+
+    assert (REPO / "docs" / "configs.md").read_text() == render(), (
+        "regenerate: python -m excavate.config.reference > docs/configs.md"
+    )

@@ -1,6 +1,5 @@
 """The control loop and runner against a kinematic fake backend: outcomes, records, determinism."""
 
-
 import numpy as np
 import pytest
 from fake_backend import FakeBackend
