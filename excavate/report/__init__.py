@@ -21,6 +21,7 @@ from excavate.report.ablation import AblationTable, Cell, build_ablation
 from excavate.report.collect import Collection, load_runs
 from excavate.report.errors import ReportError
 from excavate.report.figures import plot_strobe, plot_sweep, plot_traces, select_scoops
+from excavate.report.figures.sweep import ERROR_BARS
 from excavate.report.model import Report
 from excavate.report.sweep import build_sweep
 from excavate.report.tables import (
@@ -33,6 +34,7 @@ from excavate.report.tables import (
 )
 
 __all__ = [
+    "ERROR_BARS",
     "FORMATS",
     "AblationTable",
     "Cell",
@@ -120,8 +122,12 @@ def make_figures(
         The files written.
 
     Raises:
-        ReportError: a scoop name that matches no scoop.
+        ReportError: a scoop name that matches no scoop, or unknown error bars.
     """
+    if error_bars not in ERROR_BARS:
+        raise ReportError(
+            f"unknown error bars {error_bars!r}; choose one of {', '.join(ERROR_BARS)}"
+        )
     out_dir = Path(out_dir)
     files = plot_sweep(report.sweep, out_dir, error_bars)
     if not report.sweep:

@@ -98,7 +98,20 @@ def build_sweep(collection: Collection, volume_method: str = "held_bulk") -> lis
     points = []
     for key, vols in groups.items():
         mean, std = mean_std(vols)
-        points.append(SweepPoint(*key, len(vols), pstops[key], mean, std, bootstrap_ci(vols)))
+        parameter, terrain, others, value = key
+        points.append(
+            SweepPoint(
+                parameter=parameter,
+                terrain=terrain,
+                value=value,
+                others=others,
+                n=len(vols),
+                pstops=pstops[key],
+                volume_mean_cm3=mean,
+                volume_std_cm3=std,
+                volume_ci=bootstrap_ci(vols),
+            )
+        )
     points.sort(key=lambda p: (p.parameter, p.terrain, p.others, _order(p.value)))
     return points
 

@@ -55,7 +55,7 @@ def plot_sweep(points: list[SweepPoint], out_dir: Path, error: str = "std") -> l
         ax.legend(fontsize=7)
     for ax in axes[len(parameters) :]:
         ax.set_visible(False)
-    bars = "± std (ddof=1)" if error == "std" else "95% bootstrap CI"
+    bars = "± std (ddof=1)" if error == "std" else "with its 95% bootstrap CI"
     fig.suptitle(f"Parameter exploration: mean volume {bars}; {SWEEP_RULE}", fontsize=9)
     return save_figure(fig, out_dir, "sweep")
 

@@ -43,27 +43,26 @@ def plot_traces(collection: Collection, scoop: Scoop, out_dir: Path) -> list[Pat
             ax.plot(t, comp, color=colour, lw=0.8, alpha=0.8, label=k.split("_")[0])
         ax.plot(t, norm, color="black", lw=1.6, label=f"|{name}|")
         ax.axhline(limit, color="red", ls="--", lw=1.0, label=f"P-stop limit {limit:g} {unit}")
-        for phase, start in sorted(r.phase_start_s.items(), key=lambda kv: kv[1]):
+        for start in r.phase_start_s.values():
             ax.axvline(start, color="grey", ls=":", lw=0.9)
-            ax.annotate(
-                phase,
-                (start, 1.0),
-                xycoords=("data", "axes fraction"),
-                fontsize=7,
-                rotation=90,
-                va="top",
-                ha="right",
-                color="grey",
-            )
         if r.pstop:
             i = sample_at(t, r.pstop_time_s)
             ax.plot(t[i], norm[i], "x", color="red", ms=12, mew=2.5, label="P-stop")
         ax.set_ylabel(f"{name} ({unit})")
-        ax.legend(fontsize=7, loc="upper left", ncols=3)
+        ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5))
         ax.grid(alpha=0.3)
+    for phase, start in r.phase_start_s.items():
+        axes[0].annotate(
+            phase,
+            (start, 1.01),
+            xycoords=("data", "axes fraction"),
+            fontsize=7,
+            color="grey",
+            va="bottom",
+        )
     axes[-1].set_xlabel("time (s)")
     outcome = (
-        f"P-stop in {r.pstop_phase or '?'} at {r.pstop_time_s or t[-1]:.2f} s"
+        f"P-stop in {r.pstop_phase or '?'} at {t[sample_at(t, r.pstop_time_s)]:.2f} s"
         if r.pstop
         else "no P-stop"
     )
