@@ -91,45 +91,47 @@ def matrix_to_rpy(R: np.ndarray) -> tuple[float, float, float]:
     return roll, pitch, yaw
 
 
-def so3_exp(w: np.ndarray) -> np.ndarray:
-    """Rotation matrix of the rotation vector ``w`` (axis * angle), Rodrigues' formula."""
-    wx, wy, wz = float(w[0]), float(w[1]), float(w[2])
+def _exp9(wx: float, wy: float, wz: float) -> list[float]:
+    """Row-major 3x3 rotation of the rotation vector (Rodrigues), as a list of 9 floats."""
     theta2 = wx * wx + wy * wy + wz * wz
     if theta2 < _EPS_SMALL:
-        # Taylor expansion: A = 1 - t^2/6, B = 1/2 - t^2/24
+        # Taylor expansion: sin(t)/t = 1 - t^2/6, (1 - cos t)/t^2 = 1/2 - t^2/24
         a = 1.0 - theta2 / 6.0
         b = 0.5 - theta2 / 24.0
     else:
         theta = math.sqrt(theta2)
         a = math.sin(theta) / theta
         b = (1.0 - math.cos(theta)) / theta2
-    return np.array(
-        [
-            [1.0 - b * (wy * wy + wz * wz), b * wx * wy - a * wz, b * wx * wz + a * wy],
-            [b * wx * wy + a * wz, 1.0 - b * (wx * wx + wz * wz), b * wy * wz - a * wx],
-            [b * wx * wz - a * wy, b * wy * wz + a * wx, 1.0 - b * (wx * wx + wy * wy)],
-        ]
-    )
+    bxy, bxz, byz = b * wx * wy, b * wx * wz, b * wy * wz
+    return [
+        1.0 - b * (wy * wy + wz * wz),
+        bxy - a * wz,
+        bxz + a * wy,
+        bxy + a * wz,
+        1.0 - b * (wx * wx + wz * wz),
+        byz - a * wx,
+        bxz - a * wy,
+        byz + a * wx,
+        1.0 - b * (wx * wx + wy * wy),
+    ]
 
 
-def so3_log(R: np.ndarray) -> np.ndarray:
-    """Rotation vector (axis * angle, angle in [0, pi]) of the rotation matrix ``R``.
+def _log9(r: list[float]) -> tuple[float, float, float]:
+    """Rotation vector (angle in [0, pi]) of a row-major 3x3 rotation given as 9 floats.
 
-    Stable near 0 (first-order expansion) and near pi (axis from the symmetric part).
+    Stable near 0 (series expansion) and near pi (axis from the symmetric part).
     """
-    r00, r01, r02 = float(R[0, 0]), float(R[0, 1]), float(R[0, 2])
-    r10, r11, r12 = float(R[1, 0]), float(R[1, 1]), float(R[1, 2])
-    r20, r21, r22 = float(R[2, 0]), float(R[2, 1]), float(R[2, 2])
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = r
     cos_t = max(-1.0, min(1.0, 0.5 * (r00 + r11 + r22 - 1.0)))
     vx, vy, vz = r21 - r12, r02 - r20, r10 - r01  # 2 sin(theta) * axis
     sin_t = 0.5 * math.sqrt(vx * vx + vy * vy + vz * vz)
     theta = math.atan2(sin_t, cos_t)
     if theta < 1e-6:
         k = 0.5 + theta * theta / 12.0  # theta / (2 sin theta), Taylor
-        return np.array([k * vx, k * vy, k * vz])
+        return k * vx, k * vy, k * vz
     if math.pi - theta > 1e-4:
         k = theta / (2.0 * sin_t)
-        return np.array([k * vx, k * vy, k * vz])
+        return k * vx, k * vy, k * vz
     # Near pi the antisymmetric part vanishes; use the symmetric part instead:
     # (R + R^T)/2 = cos(t) I + (1 - cos(t)) a a^T, so a a^T = (S - cos(t) I) / (1 - cos(t)).
     S = np.array([[r00, r01, r02], [r10, r11, r12], [r20, r21, r22]])
@@ -140,7 +142,41 @@ def so3_log(R: np.ndarray) -> np.ndarray:
     axis = axis / np.linalg.norm(axis)
     if axis[0] * vx + axis[1] * vy + axis[2] * vz < 0.0:  # sign from the remaining sin(t) part
         axis = -axis
-    return axis * theta
+    return float(axis[0] * theta), float(axis[1] * theta), float(axis[2] * theta)
+
+
+def _mul9(a: list[float], b: list[float]) -> list[float]:
+    """a @ b for row-major 3x3 matrices as lists of 9 floats."""
+    return [
+        a[0] * b[0] + a[1] * b[3] + a[2] * b[6],
+        a[0] * b[1] + a[1] * b[4] + a[2] * b[7],
+        a[0] * b[2] + a[1] * b[5] + a[2] * b[8],
+        a[3] * b[0] + a[4] * b[3] + a[5] * b[6],
+        a[3] * b[1] + a[4] * b[4] + a[5] * b[7],
+        a[3] * b[2] + a[4] * b[5] + a[5] * b[8],
+        a[6] * b[0] + a[7] * b[3] + a[8] * b[6],
+        a[6] * b[1] + a[7] * b[4] + a[8] * b[7],
+        a[6] * b[2] + a[7] * b[5] + a[8] * b[8],
+    ]
+
+
+def _rot9(T: np.ndarray) -> list[float]:
+    """The rotation block of a 4x4 pose as 9 row-major floats."""
+    t = T.ravel().tolist()
+    return [t[0], t[1], t[2], t[4], t[5], t[6], t[8], t[9], t[10]]
+
+
+def so3_exp(w: np.ndarray) -> np.ndarray:
+    """Rotation matrix of the rotation vector ``w`` (axis * angle), Rodrigues' formula."""
+    return np.array(_exp9(float(w[0]), float(w[1]), float(w[2]))).reshape(3, 3)
+
+
+def so3_log(R: np.ndarray) -> np.ndarray:
+    """Rotation vector (axis * angle, angle in [0, pi]) of the rotation matrix ``R``.
+
+    Stable near 0 (first-order expansion) and near pi (axis from the symmetric part).
+    """
+    return np.array(_log9(np.asarray(R, dtype=float).ravel().tolist()))
 
 
 def make_pose(R: np.ndarray, p: np.ndarray) -> np.ndarray:
@@ -166,10 +202,10 @@ def pose_from_xyz_rotvec(v: np.ndarray) -> np.ndarray:
 
 def pose_to_xyz_rotvec(T: np.ndarray) -> np.ndarray:
     """UR-style 6-vector [x, y, z, rx, ry, rz] of a pose (as ur_rtde sends and receives)."""
-    out = np.empty(6)
-    out[0:3] = T[:3, 3]
-    out[3:6] = so3_log(T[:3, :3])
-    return out
+    t = T.ravel().tolist()
+    return np.array(
+        [t[3], t[7], t[11], *_log9([t[0], t[1], t[2], t[4], t[5], t[6], t[8], t[9], t[10]])]
+    )
 
 
 def pose_diff(T_to: np.ndarray, T_from: np.ndarray) -> np.ndarray:
@@ -185,13 +221,17 @@ def pose_diff(T_to: np.ndarray, T_from: np.ndarray) -> np.ndarray:
     Returns:
         ndarray(6) ordered [x, y, z, rx, ry, rz].
     """
-    out = np.empty(6)
-    out[0:3] = T_to[:3, 3] - T_from[:3, 3]
-    out[3:6] = so3_log(T_to[:3, :3] @ T_from[:3, :3].T)
-    return out
+    a = T_to.ravel().tolist()
+    b = T_from.ravel().tolist()
+    # R_to R_from^T, row-major
+    rel = _mul9(
+        [a[0], a[1], a[2], a[4], a[5], a[6], a[8], a[9], a[10]],
+        [b[0], b[4], b[8], b[1], b[5], b[9], b[2], b[6], b[10]],
+    )
+    return np.array([a[3] - b[3], a[7] - b[7], a[11] - b[11], *_log9(rel)])
 
 
-def pose_int(T: np.ndarray, psi: np.ndarray) -> np.ndarray:
+def pose_int(T: np.ndarray, psi: np.ndarray | list[float]) -> np.ndarray:
     """The paper's int(T, psi): apply a world-frame difference vector to a pose.
 
     ``int(T, psi) = (exp(psi_rot^) R, p + psi_pos)``, the exact inverse of :func:`pose_diff`:
@@ -199,12 +239,31 @@ def pose_int(T: np.ndarray, psi: np.ndarray) -> np.ndarray:
 
     Args:
         T: 4x4 pose.
-        psi: ndarray(6) ordered [x, y, z, rx, ry, rz].
+        psi: 6 numbers (array or list) ordered [x, y, z, rx, ry, rz].
 
     Returns:
         ndarray(4, 4), a new pose.
     """
-    out = np.eye(4)
-    out[:3, :3] = so3_exp(psi[3:6]) @ T[:3, :3]
-    out[:3, 3] = T[:3, 3] + psi[0:3]
-    return out
+    t = T.ravel().tolist()
+    px, py, pz, wx, wy, wz = psi.tolist() if isinstance(psi, np.ndarray) else psi
+    r = _mul9(_exp9(wx, wy, wz), [t[0], t[1], t[2], t[4], t[5], t[6], t[8], t[9], t[10]])
+    return np.array(
+        [
+            r[0],
+            r[1],
+            r[2],
+            t[3] + px,
+            r[3],
+            r[4],
+            r[5],
+            t[7] + py,
+            r[6],
+            r[7],
+            r[8],
+            t[11] + pz,
+            0.0,
+            0.0,
+            0.0,
+            1.0,
+        ]
+    ).reshape(4, 4)

@@ -70,15 +70,22 @@ class AdmittanceController:
     def __init__(self, gains: ImpedanceGains, dt_s: float) -> None:
         self.gains = gains
         self.dt_s = dt_s
-        self._inv_m = 1.0 / gains.mass
-        self._damping_factor = 1.0 / (1.0 + dt_s * gains.damping * self._inv_m)
+        # Per-axis constants of the update, as floats (the step runs every 2 ms).
+        self._dt_over_m = (dt_s / gains.mass).tolist()
+        self._k = gains.stiffness.tolist()
+        self._damping_factor = (1.0 / (1.0 + dt_s * gains.damping / gains.mass)).tolist()
         self.pose = np.eye(4)
-        self.velocity = np.zeros(6)
+        self._v = [0.0] * 6
+
+    @property
+    def velocity(self) -> np.ndarray:
+        """The commanded pose's velocity [vx, vy, vz, wx, wy, wz] (m/s, rad/s)."""
+        return np.array(self._v)
 
     def reset(self, pose: np.ndarray) -> None:
         """Start at rest at ``pose`` (the measured pose at the start of a scoop)."""
         self.pose = np.array(pose, dtype=float)
-        self.velocity = np.zeros(6)
+        self._v = [0.0] * 6
 
     def step(self, target: np.ndarray, wrench: np.ndarray) -> np.ndarray:
         """One control period of M x'' = f + K e - B x' with e = d(target, pose).
@@ -90,10 +97,10 @@ class AdmittanceController:
         Returns:
             The new commanded pose (4x4).
         """
-        e = pose_diff(target, self.pose)
-        dt = self.dt_s
-        self.velocity = (
-            self.velocity + dt * (wrench + self.gains.stiffness * e) * self._inv_m
-        ) * self._damping_factor
-        self.pose = pose_int(self.pose, self.velocity * dt)
+        e = pose_diff(target, self.pose).tolist()
+        f = wrench.tolist()
+        v, k, dt_m, damp, dt = self._v, self._k, self._dt_over_m, self._damping_factor, self.dt_s
+        for i in range(6):
+            v[i] = (v[i] + dt_m[i] * (f[i] + k[i] * e[i])) * damp[i]
+        self.pose = pose_int(self.pose, [vi * dt for vi in v])
         return self.pose

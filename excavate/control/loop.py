@@ -17,12 +17,12 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 from excavate.backends.base import Backend, ScoopSetup
 from excavate.config.experiment import Condition, ImpedanceConfig, RAICConfig
 from excavate.control.impedance import AdmittanceController, ImpedanceGains
 from excavate.control.raic import RAICParams, attractor_step
-from excavate.geometry import pose_to_xyz_rotvec
 from excavate.trajectory import PHASES, Trajectory
 
 SETTLE_S = 0.5  # hold the final target this long after the plan ends
@@ -46,6 +46,7 @@ class ScoopResult:
         volume_cm3: volumes by measuring method.
         stop_reason: why the loop ended early, if it did (P-stop, non-finite input).
         timing: loop period statistics (ms) and deadline misses.
+        periods_s: wall time of each loop period (read, control step, command), seconds.
     """
 
     rows: np.ndarray
@@ -56,6 +57,7 @@ class ScoopResult:
     volume_cm3: dict[str, float | None]
     stop_reason: str | None = None
     timing: dict[str, float | int | bool] = field(default_factory=dict)
+    periods_s: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
     @property
     def peak_force_n(self) -> float:
@@ -116,7 +118,10 @@ def run_scoop(
     plan = trajectory.poses
     n_plan = len(plan)
     n_total = n_plan + int(round(SETTLE_S / dt))
-    rows = np.full((n_total, 31), np.nan)
+    # Poses are stored raw (rotation and position blocks) and turned into rotation vectors after
+    # the scoop, in one vectorised pass: the loop body stays cheap.
+    poses_buf = np.zeros((n_total, 4, 3, 4))
+    wrench_buf = np.zeros((n_total, 6))
     phases: list[str] = []
 
     admittance = AdmittanceController(ImpedanceGains.from_config(condition.controller), dt)
@@ -134,7 +139,12 @@ def run_scoop(
         obs = backend.read()
         k = min(i, n_plan - 1)
         _guard(obs.pose, obs.wrench)
-        _fill_row(rows[i], i * dt, plan[k], policy.attractor, admittance.pose, obs.pose, obs.wrench)
+        slot = poses_buf[i]
+        slot[0] = plan[k][:3]
+        slot[1] = policy.attractor[:3]
+        slot[2] = admittance.pose[:3]
+        slot[3] = obs.pose[:3]
+        wrench_buf[i] = obs.wrench
         phases.append(PHASES[trajectory.phase_index[k]])
         if obs.pstop:
             pstop_index = i
@@ -159,7 +169,7 @@ def run_scoop(
     executed = min(pstop_index if pstop_index is not None else n_plan - 1, n_plan - 1)
     completion = 100.0 * executed / (n_plan - 1) if pstop_index is not None else 100.0
     return ScoopResult(
-        rows=rows[:n],
+        rows=_rows(dt, poses_buf[:n], wrench_buf[:n]),
         phases=phases,
         pstop=pstop_index is not None,
         pstop_index=pstop_index,
@@ -167,31 +177,31 @@ def run_scoop(
         volume_cm3=volume,
         stop_reason=stop_reason,
         timing=_timing(periods[: max(n - 1, 0)], dt),
+        periods_s=periods[: max(n - 1, 0)],
     )
 
 
 def _guard(pose: np.ndarray, wrench: np.ndarray) -> None:
-    if not (np.all(np.isfinite(pose)) and np.all(np.isfinite(wrench))):
+    # A NaN or an infinity anywhere makes the sum non-finite: one check per array.
+    if not (math.isfinite(pose.sum()) and math.isfinite(wrench.sum())):
         raise NonFiniteInputError(
             "non-finite pose or wrench from the backend: the scoop was stopped at once"
         )
 
 
-def _fill_row(
-    row: np.ndarray,
-    t: float,
-    plan: np.ndarray,
-    attractor: np.ndarray,
-    command: np.ndarray,
-    measured: np.ndarray,
-    wrench: np.ndarray,
-) -> None:
-    row[0] = t
-    row[1:7] = pose_to_xyz_rotvec(plan)
-    row[7:13] = pose_to_xyz_rotvec(attractor)
-    row[13:19] = pose_to_xyz_rotvec(command)
-    row[19:25] = pose_to_xyz_rotvec(measured)
-    row[25:31] = wrench
+def _rows(dt: float, poses: np.ndarray, wrenches: np.ndarray) -> np.ndarray:
+    """The (n, 31) time series: t, then plan, attractor, command, measured as [xyz, rotvec], wrench."""
+    n = len(poses)
+    rows = np.empty((n, 31))
+    rows[:, 0] = np.arange(n) * dt
+    for j in range(4):
+        blocks = poses[:, j]  # (n, 3, 4)
+        rows[:, 1 + 6 * j : 4 + 6 * j] = blocks[:, :, 3]
+        rows[:, 4 + 6 * j : 7 + 6 * j] = (
+            Rotation.from_matrix(blocks[:, :, :3]).as_rotvec() if n else 0.0
+        )
+    rows[:, 25:31] = wrenches
+    return rows
 
 
 def _timing(periods: np.ndarray, dt: float) -> dict[str, float | int | bool]:

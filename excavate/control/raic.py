@@ -8,6 +8,7 @@ the corrections of method.md): every vector is ordered [x, y, z, rx, ry, rz] in 
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -31,6 +32,14 @@ class RAICParams:
     scale: np.ndarray
     feedback_cutoff: np.ndarray
     feedback_scale: np.ndarray
+
+    def __post_init__(self) -> None:
+        # The four vectors as one tuple of float lists, for the per-period update.
+        lists = tuple(
+            np.asarray(a, dtype=float).tolist()
+            for a in (self.cutoff, self.scale, self.feedback_cutoff, self.feedback_scale)
+        )
+        object.__setattr__(self, "_lists", lists)
 
     @classmethod
     def from_limits(cls, f_max_n: float = 60.0, t_max_nm: float = 10.0) -> RAICParams:
@@ -76,22 +85,25 @@ class RAICParams:
         )
 
 
-def gate_feedforward(d: np.ndarray, e: np.ndarray) -> np.ndarray:
-    """d'_i = d_i * min(1 + sign(d_i e_i), 1) (paper, as printed): drop the planned step on axes
-    where it would close the gap between plan and attractor (d_i e_i < 0)."""
-    return d * np.minimum(1.0 + np.sign(d * e), 1.0)
+def gate_feedforward(d_i: float, e_i: float) -> float:
+    """d'_i = d_i * min(1 + sign(d_i e_i), 1) (paper, as printed): drop the planned step on an
+    axis where it would close the gap between plan and attractor (d_i e_i < 0)."""
+    return d_i if d_i * e_i >= 0.0 else 0.0
 
 
-def load_damping(f: np.ndarray, cutoff: np.ndarray, scale: np.ndarray) -> np.ndarray:
+def load_damping(f_i: float, cutoff: float, scale: float) -> float:
     """phi_i(f_i) = clip(1 - s_i max(|f_i| - c_i, 0), 0, 1) (paper eq. "Damping function" as
     corrected in method.md): 1 below the cut-off, falling linearly to 0 beyond it."""
-    return np.clip(1.0 - scale * np.maximum(np.abs(f) - cutoff, 0.0), 0.0, 1.0)
+    excess = abs(f_i) - cutoff
+    if excess <= 0.0:
+        return 1.0
+    return max(0.0, 1.0 - scale * excess)
 
 
-def exit_gain(f: np.ndarray, e: np.ndarray) -> np.ndarray:
+def exit_gain(f_i: float, e_i: float) -> float:
     """varphi_i(f_i, e_i) = max(0, tanh(f_i e_i)) (paper eq. "exit"): lets the attractor move
     when the plan pulls it along the felt force, which relieves the load."""
-    return np.maximum(0.0, np.tanh(f * e))
+    return max(0.0, math.tanh(f_i * e_i))
 
 
 def attractor_step(
@@ -105,7 +117,7 @@ def attractor_step(
 
     With d = d(T_plan(t+1), T_plan(t)) and e = d(T_plan(t), T_att(t)):
     D = diag(max(phi_i(f_i), varphi_i)), F = diag(max(phi^fb_i(f_i), varphi_i)) (paper eqs.
-    "fullDamp", "fullFbDamp").
+    "fullDamp", "fullFbDamp"). Written axis by axis on floats: it runs every 2 ms.
 
     Args:
         T_att: 4x4 attractor pose at t.
@@ -117,10 +129,14 @@ def attractor_step(
     Returns:
         The attractor pose at t + 1 (4x4).
     """
-    d = pose_diff(T_plan_next, T_plan)
-    e = pose_diff(T_plan, T_att)
-    f = np.asarray(wrench, dtype=float)
-    exit_term = exit_gain(f, e)
-    feedforward = np.maximum(load_damping(f, params.cutoff, params.scale), exit_term)
-    feedback = np.maximum(load_damping(f, params.feedback_cutoff, params.feedback_scale), exit_term)
-    return pose_int(T_att, feedforward * gate_feedforward(d, e) + feedback * e)
+    d = pose_diff(T_plan_next, T_plan).tolist()
+    e = pose_diff(T_plan, T_att).tolist()
+    f = np.asarray(wrench, dtype=float).tolist()
+    c, s, c_fb, s_fb = params._lists
+    step = [0.0] * 6
+    for i in range(6):
+        exit_term = exit_gain(f[i], e[i])
+        feedforward = max(load_damping(f[i], c[i], s[i]), exit_term)  # lambda_i
+        feedback = max(load_damping(f[i], c_fb[i], s_fb[i]), exit_term)  # lambda^fb_i
+        step[i] = feedforward * gate_feedforward(d[i], e[i]) + feedback * e[i]
+    return pose_int(T_att, step)

@@ -43,28 +43,23 @@ def test_config_defaults_follow_the_rule_and_overrides_apply():
 
 def test_load_damping_hand_values():
     # force axes: c = 15 N, s = 1/30: 1 up to 15 N, 0.5 at 30 N, 0 from 45 N (= 75% of 60 N).
-    f = np.array([10.0, -30.0, 45.0, 0.0, 5.0, -10.0])
-    np.testing.assert_allclose(
-        load_damping(f, PARAMS.cutoff, PARAMS.scale), [1.0, 0.5, 0.0, 1.0, 0.5, 0.0]
-    )
+    f = [10.0, -30.0, 45.0, 0.0, 5.0, -10.0]
+    got = [load_damping(f[i], PARAMS.cutoff[i], PARAMS.scale[i]) for i in range(6)]
+    np.testing.assert_allclose(got, [1.0, 0.5, 0.0, 1.0, 0.5, 0.0])
     # feedback: c = 0, s = 1/15 -> 1 - |f|/15
-    np.testing.assert_allclose(
-        load_damping(np.array([7.5, 0, 0, 0, 0, 0]), PARAMS.feedback_cutoff, PARAMS.feedback_scale)[
-            0
-        ],
-        0.5,
+    assert load_damping(7.5, PARAMS.feedback_cutoff[0], PARAMS.feedback_scale[0]) == pytest.approx(
+        0.5
     )
 
 
 def test_gate_and_exit_hand_values():
-    d = np.array([1.0, 1.0, -1.0, 0.0, 2.0, 1.0])
-    e = np.array([1.0, -1.0, 1.0, 1.0, 0.0, 0.5])
-    np.testing.assert_allclose(gate_feedforward(d, e), [1.0, 0.0, 0.0, 0.0, 2.0, 1.0])
-    f = np.array([2.0, -2.0, 0.0, 1.0, 1.0, 1.0])
-    np.testing.assert_allclose(
-        exit_gain(f, np.array([0.5, 0.5, 1, -1, 0, 1])),
-        [math.tanh(1.0), 0, 0, 0, 0, math.tanh(1.0)],
-    )
+    d = [1.0, 1.0, -1.0, 0.0, 2.0, 1.0]
+    e = [1.0, -1.0, 1.0, 1.0, 0.0, 0.5]
+    assert [gate_feedforward(d[i], e[i]) for i in range(6)] == [1.0, 0.0, 0.0, 0.0, 2.0, 1.0]
+    f = [2.0, -2.0, 0.0, 1.0, 1.0, 1.0]
+    e2 = [0.5, 0.5, 1, -1, 0, 1]
+    got = [exit_gain(f[i], e2[i]) for i in range(6)]
+    np.testing.assert_allclose(got, [math.tanh(1.0), 0, 0, 0, 0, math.tanh(1.0)])
 
 
 def test_zero_wrench_attractor_follows_plan_exactly():
