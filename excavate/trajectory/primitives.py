@@ -18,6 +18,7 @@ from excavate.trajectory.pds import penetration_run_m
 __all__ = ["oscillation_rad", "DiveSegment"]
 
 _CELLS_PER_LEG = 8192  # retiming grid resolution on each leg of the dive curve
+_MIN_CURVE_FRACTION = 1e-7  # s*l below this share of the attack line: treated as straight
 
 
 def oscillation_rad(
@@ -69,7 +70,8 @@ class DiveSegment:
       interpolant with the exact slopes.
 
     With ``s l = 0`` all control points lie on the attack line and the segment is the straight PDS
-    penetration, evaluated in closed form (so s = 0 is exactly PDS).
+    penetration, evaluated in closed form (so s = 0 is exactly PDS); ``s l`` below 1e-7 of the
+    attack-line length (nanometres) is treated the same way: such a bend is no path to follow.
 
     Args:
         attack_pitch_rad: pitch_a in (0, pi/2) (:func:`~.pds.attack_pitch_rad`).
@@ -98,9 +100,9 @@ class DiveSegment:
         self.drag_speed_m_s = drag_speed_m_s
         self._run_a = penetration_run_m(depth_m, attack_pitch_rad)
         self._attack_len = math.hypot(self._run_a, depth_m)
-        self.curve_drag_m = dive_curve * drag_length_m
+        self.is_straight = dive_curve * drag_length_m < _MIN_CURVE_FRACTION * self._attack_len
+        self.curve_drag_m = 0.0 if self.is_straight else dive_curve * drag_length_m
         self.straight_drag_m = drag_length_m - self.curve_drag_m
-        self.is_straight = self.curve_drag_m == 0.0
         if self.is_straight:
             self.duration_s = self._attack_len / penetrate_speed_m_s
             self.end_pitch_rad = attack_pitch_rad
@@ -122,28 +124,32 @@ class DiveSegment:
         return (1.0 - s) * q_run + s * b_run, (1.0 - s) * q_rise + s * b_rise
 
     def _build_timing(self) -> None:
-        """Tabulate t(u) per leg and build the Hermite interpolants u(t)."""
-        u_break = self._attack_len / (self._attack_len + self.curve_drag_m)
+        """Tabulate t(u) per leg and build the Hermite interpolants u(t), in time from leg start."""
+        total = self._attack_len + self.curve_drag_m
+        u_break = self._attack_len / total
+        spans = ((0.0, u_break), (u_break, self.curve_drag_m / total))  # (start, width) in u
         self._legs: list[tuple[float, CubicHermiteSpline]] = []
         t_start = 0.0
-        for leg, (u0, u1) in enumerate(((0.0, u_break), (u_break, 1.0))):
-            u = np.linspace(u0, u1, _CELLS_PER_LEG + 1)
+        for leg, (u0, width) in enumerate(spans):
+            u = u0 + width * np.linspace(0.0, 1.0, _CELLS_PER_LEG + 1)
             d_run, d_rise = self._path_derivative(u, leg)
             slope = np.clip(np.arctan2(-d_rise, d_run) / self.attack_pitch_rad, 0.0, 1.0)
             speed = self.drag_speed_m_s + (self.penetrate_speed_m_s - self.drag_speed_m_s) * slope
             dt_du = np.hypot(d_run, d_rise) / speed
-            t = np.empty_like(u)
-            t[0] = t_start
-            t[1:] = t_start + np.cumsum(0.5 * (dt_du[1:] + dt_du[:-1]) * np.diff(u))
-            self._legs.append((t_start, CubicHermiteSpline(t, u, 1.0 / dt_du)))
-            t_start = float(t[-1])
+            t_local = np.zeros_like(u)
+            t_local[1:] = np.cumsum(0.5 * (dt_du[1:] + dt_du[:-1]) * (width / _CELLS_PER_LEG))
+            self._legs.append((t_start, CubicHermiteSpline(t_local, u, 1.0 / dt_du)))
+            t_start += float(t_local[-1])
         self.duration_s = t_start
 
     def _u_at(self, t_s: np.ndarray) -> np.ndarray:
         """Curve parameter u at times t (curved case only)."""
         t = np.clip(t_s, 0.0, self.duration_s)
         (_, first), (second_start, second) = self._legs
-        u = np.where(t < second_start, first(t), second(t))
+        on_first = t < second_start
+        u = np.empty_like(t)
+        u[on_first] = first(t[on_first])
+        u[~on_first] = second(t[~on_first] - second_start)
         return np.clip(u, 0.0, 1.0)
 
     def evaluate(self, t_s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
