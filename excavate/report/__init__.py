@@ -89,7 +89,7 @@ def assemble(
     Args:
         run_dirs: run folders.
         volume_method: key of ``record.volume_cm3`` to report.
-        baseline: condition to test the others against; default the first in config order.
+        baseline: method to test the others against; default the first in config order.
 
     Returns:
         The report without figures.
@@ -172,7 +172,7 @@ def build_report(
         fmt: one of :data:`FORMATS`.
         out_dir: where to write ``report.<ext>`` and ``figures/``; None writes no table file and
             puts the figures in ``<first run>/report/figures``.
-        baseline: condition to test against; default the first in config order.
+        baseline: method to test against; default the first in config order.
         figures: draw the figures.
         scoops_for_traces: scoops for the trace and strobe figures (see :func:`make_figures`).
         console: where to show the result; None shows nothing. ``table`` prints the rich table;

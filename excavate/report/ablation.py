@@ -32,7 +32,8 @@ _TIE = 1e-9
 
 @dataclass
 class Cell:
-    """One row of the table: a method (condition name) on a material (``record.terrain``)."""
+    """One row of the table: a method (``record.method``, else the condition's name) on a
+    material (``record.terrain``)."""
 
     method: str
     material: str
@@ -88,8 +89,8 @@ def build_ablation(
     Args:
         collection: the merged runs.
         volume_method: key of ``record.volume_cm3`` to report.
-        baseline: condition the others are tested against on each material; default the first
-            condition in config order.
+        baseline: method the others are tested against on each material; default the method of
+            the first condition in config order.
 
     Returns:
         The table, cells in condition order then material order.
@@ -102,12 +103,12 @@ def build_ablation(
         raise ReportError(
             "no scoop is recorded yet in " + ", ".join(str(r.path) for r in collection.runs)
         )
-    methods = collection.condition_order()
+    methods = collection.method_order()
     if baseline is None:
         baseline = methods[0]
     elif baseline not in methods:
         raise ReportError(
-            f"baseline {baseline!r} is not a condition; the runs have: {', '.join(methods)}"
+            f"baseline {baseline!r} is not a method; the runs have: {', '.join(methods)}"
         )
     ran = [s for s in scoops if not s.failed]
     available = volume_methods(ran)
@@ -118,7 +119,7 @@ def build_ablation(
         )
     groups: dict[tuple[str, str], list[Scoop]] = {}
     for s in scoops:
-        groups.setdefault((s.record.condition, s.record.terrain), []).append(s)
+        groups.setdefault((s.method, s.record.terrain), []).append(s)
     materials = collection.material_order()
     cells = []
     for method in methods:

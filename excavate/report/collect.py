@@ -39,6 +39,12 @@ class Scoop:
         return self.record.status == STATUS_FAILED
 
     @property
+    def method(self) -> str:
+        """The report row's name (see :func:`row_name`)."""
+        r = self.record
+        return row_name(r.condition, r.method, r.grid_point)
+
+    @property
     def label(self) -> str:
         """``condition/trial``, the name a user gives to choose this scoop."""
         return f"{self.record.condition}/{self.record.trial}"
@@ -79,15 +85,21 @@ class Run:
         return [c for c in self.config.get("conditions", []) or [] if isinstance(c, dict)]
 
     def completeness(self) -> list[Completeness]:
-        """Recorded vs expected scoops per condition (expected = the config's ``trials``).
+        """Recorded vs expected scoops per condition.
 
-        Conditions only the records know (not in the config) have an unknown expectation.
+        Expected is the condition's ``trials``, else the experiment's; conditions only the records
+        know (not in the config) have an unknown expectation.
         """
-        trials = self.config.get("trials")
-        expected = int(trials) if isinstance(trials, int) else None
+        default = self.config.get("trials")
         counts = Counter(s.record.condition for s in self.scoops)
-        planned = [str(c.get("name")) for c in self.conditions]
-        out = [Completeness(self.path, n, expected, counts.get(n, 0)) for n in planned]
+        out = []
+        for c in self.conditions:
+            trials = c.get("trials") or default
+            expected = int(trials) if isinstance(trials, int) else None
+            out.append(
+                Completeness(self.path, str(c.get("name")), expected, counts.get(c.get("name"), 0))
+            )
+        planned = {c.condition for c in out}
         out += [Completeness(self.path, n, None, k) for n, k in counts.items() if n not in planned]
         return out
 
@@ -104,12 +116,12 @@ class Collection:
         """Every scoop of every run, runs in the order given."""
         return [s for run in self.runs for s in run.scoops]
 
-    def condition_order(self) -> list[str]:
-        """Condition names in config order, first run first, then names only the records know."""
+    def method_order(self) -> list[str]:
+        """Methods (row names) in config order, first run first, then those only records know."""
         order: list[str] = []
         for run in self.runs:
-            for name in [str(c.get("name")) for c in run.conditions] + [
-                s.record.condition for s in run.scoops
+            for name in [condition_method(c) for c in run.conditions] + [
+                s.method for s in run.scoops
             ]:
                 if name not in order:
                     order.append(name)
@@ -141,6 +153,38 @@ class Collection:
         )
 
 
+def row_name(condition: str, method: str | None, grid_point: dict[str, Any]) -> str:
+    """The name of the table row a condition's scoops go to.
+
+    The condition's ``method`` (shared by one method's conditions on several terrains), else its
+    name. A grid copies its parent's ``method`` to every grid point, so a method that is not the
+    condition's own name gets the grid point appended (``raic+swivel_amplitude_rad=pi/16``): the
+    points of a sweep stay separate rows. A condition's name already holds its grid point.
+
+    Args:
+        condition: the condition's name.
+        method: its ``method`` field (None or empty: none).
+        grid_point: its grid point (empty: not from a grid).
+
+    Returns:
+        The row name.
+    """
+    if not method or method == condition:
+        return condition
+    labels = [f"{k.split('.')[-1]}={_short(v)}" for k, v in grid_point.items()]
+    return "+".join([method, *labels])
+
+
+def _short(value: Any) -> str:
+    return f"{value:.4g}" if isinstance(value, float) else str(value)
+
+
+def condition_method(condition: dict[str, Any]) -> str:
+    """A config condition's row name (see :func:`row_name`)."""
+    name = str(condition.get("name"))
+    return row_name(name, condition.get("method"), condition.get("grid_point") or {})
+
+
 def load_run(run_dir: Path) -> Run:
     """Read one run folder.
 
@@ -167,8 +211,8 @@ def load_run(run_dir: Path) -> Run:
 def load_runs(run_dirs: list[Path]) -> Collection:
     """Read and merge run folders.
 
-    Scoops of a condition name on a material are pooled across runs; such pooling is refused
-    when the runs' configs disagree on what the condition is (see :func:`check_consistent`).
+    Scoops of one method on one material are pooled, within a run and across runs; pooling is
+    refused when the conditions disagree on what the method is (see :func:`check_consistent`).
 
     Args:
         run_dirs: one or more run folders.
@@ -199,34 +243,35 @@ def load_runs(run_dirs: list[Path]) -> Collection:
 
 
 def check_consistent(collection: Collection) -> None:
-    """Refuse to merge runs that define the same row differently.
+    """Refuse to pool conditions that define the same row differently.
 
-    Two conditions define the same row when they share a name and a terrain preset; they must
-    then agree on every field of :data:`ROW_DEFINING_SECTIONS`.
+    Two conditions (of one run or of several) make the same row when they share a method and a
+    terrain preset; they must then agree on every field of :data:`ROW_DEFINING_SECTIONS`.
 
     Raises:
-        ReportError: naming the condition, the terrain, the two runs and the first differing field.
+        ReportError: naming the method, the terrain, both conditions and runs, and the first
+            differing field.
     """
-    seen: dict[tuple[str, str], tuple[Path, dict[str, Any]]] = {}
+    seen: dict[tuple[str, str], tuple[str, dict[str, Any]]] = {}
     for run in collection.runs:
         for cond in run.conditions:
-            name = str(cond.get("name"))
+            method = condition_method(cond)
             preset = str((cond.get("terrain") or {}).get("preset", ""))
+            where = f"condition {cond.get('name')!r} of {run.path}"
             flat = {
                 k: v for s in ROW_DEFINING_SECTIONS for k, v in _flatten(cond.get(s), s).items()
             }
-            key = (name, preset)
-            if key not in seen:
-                seen[key] = (run.path, flat)
+            if (method, preset) not in seen:
+                seen[(method, preset)] = (where, flat)
                 continue
-            other_path, other = seen[key]
+            other_where, other = seen[(method, preset)]
             for dotted in sorted(set(flat) | set(other)):
                 if not _same(flat.get(dotted, _ABSENT), other.get(dotted, _ABSENT)):
                     raise ReportError(
-                        f"runs disagree on condition {name!r} on terrain {preset!r}: field "
-                        f"{dotted!r} is {_show(other.get(dotted, _ABSENT))} in {other_path} but "
-                        f"{_show(flat.get(dotted, _ABSENT))} in {run.path}; rename one condition "
-                        "or report the runs separately"
+                        f"conditions disagree on method {method!r} on terrain {preset!r}: field "
+                        f"{dotted!r} is {_show(other.get(dotted, _ABSENT))} in {other_where} but "
+                        f"{_show(flat.get(dotted, _ABSENT))} in {where}; give them different "
+                        "methods or report the runs separately"
                     )
 
 

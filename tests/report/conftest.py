@@ -29,6 +29,8 @@ class Spec:
     primitives: dict[str, float] = field(default_factory=dict)
     grid_point: dict[str, Any] = field(default_factory=dict)
     stiffness: float = 750.0
+    method: str | None = None
+    trials: int | None = None
 
 
 PRIMITIVES = {
@@ -66,6 +68,8 @@ def condition_config(spec: Spec) -> dict[str, Any]:
     return {
         "name": spec.name,
         "description": "",
+        "method": spec.method,
+        "trials": spec.trials,
         "terrain": {"preset": spec.terrain, "overrides": {}},
         "scoop": {"depth_m": 0.07, "drag_length_m": 0.25, "heading_rad": 0.0, "surface_z_m": 0.0},
         "primitives": {**PRIMITIVES, **spec.primitives},
@@ -95,6 +99,7 @@ def write_run(
             record = ScoopRecord(
                 run_name=name,
                 condition=spec.name,
+                method=spec.method or spec.name,
                 condition_index=index,
                 trial=trial,
                 seed=trial,

@@ -108,3 +108,58 @@ def test_baseline_missing_on_a_material(make_run: Callable[..., Path]):
     other = next(c for c in report.ablation.cells if c.method == "other")
     assert report.ablation.notes and "mulch" in report.ablation.notes[0]
     assert other.p_volume is not None and other.p_volume.note
+
+
+def test_methods_shared_across_terrains_in_one_run(make_run: Callable[..., Path]):
+    specs = [
+        replace(BASE, name=f"impedance_pds.{t}", method="impedance_pds", terrain=t)
+        for t in ("pebbles", "slate")
+    ] + [replace(BEST, name="raic_primitives.slate", method="raic_primitives", terrain="slate")]
+    report = assemble([make_run("paper", specs, trials=5)])
+    keys = [(c.method, c.material, c.n) for c in report.ablation.cells]
+    assert keys == [
+        ("impedance_pds", "pebbles", 5),
+        ("impedance_pds", "slate", 5),
+        ("raic_primitives", "slate", 4),
+    ]
+    slate = next(c for c in report.ablation.cells if c.method == "raic_primitives")
+    assert slate.p_volume is not None and slate.p_volume.note is None
+    assert r"\multirow{2}{*}{impedance\_pds}" in render(report, "latex")
+
+
+def test_one_method_two_settings_in_one_run_is_refused(make_run: Callable[..., Path]):
+    specs = [
+        replace(BEST, name="a", method="raic_primitives"),
+        replace(BEST, name="b", method="raic_primitives", primitives={"dive_curve": 0.5}),
+    ]
+    run = make_run("twice", specs, trials=5)
+    with pytest.raises(ReportError, match="primitives.dive_curve") as err:
+        assemble([run])
+    assert "condition 'a'" in str(err.value) and "condition 'b'" in str(err.value)
+
+
+def test_per_condition_trials(make_run: Callable[..., Path]):
+    run = make_run("slate", [replace(BASE, trials=8)], trials=5)
+    assert assemble([run]).missing_lines() == [
+        "slate: impedance_pds: 5 of 8 scoops recorded, 3 missing"
+    ]
+
+
+def test_grid_under_a_method_keeps_points_apart(make_run: Callable[..., Path]):
+    key = "primitives.swivel_amplitude_rad"
+    specs = [
+        replace(
+            BASE,
+            name=f"imp+swivel_amplitude_rad={label}",
+            method="impedance",
+            primitives={"swivel_amplitude_rad": a},
+            grid_point={key: a},
+        )
+        for label, a in (("0", 0.0), ("pi_16", 0.19634954084936207))
+    ]
+    report = assemble([make_run("grid", specs, trials=5)])
+    assert [c.method for c in report.ablation.cells] == [
+        "impedance+swivel_amplitude_rad=0",
+        "impedance+swivel_amplitude_rad=0.1963",
+    ]
+    assert report.ablation.baseline == "impedance+swivel_amplitude_rad=0"

@@ -126,7 +126,9 @@ def test_volume_method_is_selectable(ablation_run: Path):
 def test_unknown_format_and_baseline(ablation_run: Path):
     with pytest.raises(ReportError, match="unknown format"):
         render(assemble([ablation_run]), "html")
-    with pytest.raises(ReportError, match="baseline 'nope'.*impedance_pds, raic_primitives"):
+    with pytest.raises(
+        ReportError, match="baseline 'nope' is not a method.*impedance_pds, raic_primitives"
+    ):
         assemble([ablation_run], baseline="nope")
 
 

@@ -43,9 +43,11 @@ def save_figure(fig: Figure, out_dir: Path, stem: str) -> list[Path]:
 
 
 def scoop_stem(kind: str, scoop: Scoop) -> str:
-    """File stem of a per-scoop figure: ``<kind>_<terrain>_<condition>_t<trial>``."""
+    """File stem of a per-scoop figure, ``<kind>_<terrain>_<condition>_t<trial>``, with every
+    character but letters, digits and ``._-`` replaced by ``_``."""
     r = scoop.record
-    return f"{kind}_{r.terrain}_{r.condition}_t{r.trial:03d}"
+    stem = f"{kind}_{r.terrain}_{r.condition}_t{r.trial:03d}"
+    return "".join(ch if ch.isalnum() or ch in "._-" else "_" for ch in stem)
 
 
 def select_scoops(collection: Collection, specs: list[str] | None) -> tuple[list[Scoop], list[str]]:

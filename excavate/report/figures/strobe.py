@@ -118,5 +118,7 @@ def plot_strobe(
     colourbar = fig.colorbar(path, ax=ax, shrink=0.8)
     colourbar.set_label("fraction of the scoop's time")
     outcome = "P-stop" if r.pstop else f"{r.completion_pct:.0f}% complete"
-    fig.suptitle(f"{r.condition}/{r.trial} on {r.terrain}: side view, {outcome}", fontsize=9)
+    fig.suptitle(
+        f"{r.condition}, trial {r.trial}, on {r.terrain}: side view, {outcome}", fontsize=9
+    )
     return save_figure(fig, out_dir, scoop_stem("strobe", scoop))

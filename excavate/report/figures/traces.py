@@ -67,7 +67,7 @@ def plot_traces(collection: Collection, scoop: Scoop, out_dir: Path) -> list[Pat
         else "no P-stop"
     )
     fig.suptitle(
-        f"{r.condition}/{r.trial} on {r.terrain}: wrench on the tool about the tip, "
+        f"{r.condition}, trial {r.trial}, on {r.terrain}: wrench on the tool about the tip, "
         f"world frame ({outcome})",
         fontsize=9,
     )
