@@ -80,6 +80,14 @@ class DiveSegment:
         dive_curve: s in [0, 1].
         penetrate_speed_m_s: v_p.
         drag_speed_m_s: v_d.
+
+    Attributes:
+        duration_s: t1, the duration of the segment (the penetrate phase).
+        curve_drag_m: the part ``s l`` of the drag absorbed by the curve.
+        straight_drag_m: ``(1 - s) l``, left for the straight drag phase.
+        end_run_m: run of the end point ``A + H``, at depth d.
+        end_pitch_rad: pitch at the end, ``(1 - s) pitch_a`` (``pitch_a`` when straight).
+        is_straight: whether the segment is the straight attack line.
     """
 
     def __init__(
