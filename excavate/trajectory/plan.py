@@ -67,11 +67,6 @@ class Trajectory:
         """Time of the last sample (the end of the lift)."""
         return float(self.t_s[-1])
 
-    @property
-    def positions_m(self) -> np.ndarray:
-        """(N, 3) planned tip positions (a view of ``poses``)."""
-        return self.poses[:, :3, 3]
-
     def region_xy_m(self, margin_m: float = 0.0) -> tuple[float, float, float, float]:
         """Bounding box of the tip path on the ground plane.
 
