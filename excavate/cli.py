@@ -228,6 +228,13 @@ def run(
         )
         raise typer.Exit(130) from None
     progress.print_summary(outcome)
+    if outcome.stopped_by:
+        err_console.print(
+            f"[bold red]the run stopped[/]: {outcome.stopped_by}. Records so far are kept; after checking the robot, "
+            f"continue with: excavate run --resume {run_dir}",
+            highlight=False,
+        )
+        raise typer.Exit(1)
 
 
 # --------------------------------------------------------------------------- report and tune
@@ -235,13 +242,50 @@ def run(
 
 @app.command()
 def report(
-    run_dirs: Annotated[list[Path], typer.Argument(help="Run folders to report (merged).")],
+    run_dirs: Annotated[
+        list[Path], typer.Argument(help="Run folders to report (merged into one table).")
+    ],
+    fmt: Annotated[str, typer.Option("--format", help="table, md, latex, csv or json.")] = "table",
+    out: Annotated[
+        Path | None, typer.Option("--out", help="Folder for the table file and the figures.")
+    ] = None,
+    baseline: Annotated[
+        str | None, typer.Option(help="Method the p-values compare against (default: the first).")
+    ] = None,
+    figures: Annotated[bool, typer.Option(help="Write the figures (PNG and PDF).")] = True,
+    scoop: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--scoop", help="Scoop for the trace and strobe figures: condition/trial (repeatable)."
+        ),
+    ] = None,
+    volume_method: Annotated[
+        str, typer.Option(help="Volume measure of the table: held_bulk or heightmap.")
+    ] = "held_bulk",
+    error_bars: Annotated[
+        str, typer.Option(help="Error bars of the sweep figure: std or ci.")
+    ] = "std",
 ) -> None:
-    """Tables and figures of one or more runs.
+    """The paper's ablation table (mean ± std, 95% CI, p-values against a baseline) and figures.
 
-    Example: excavate report runs/slate_ablation/2026-12-13_21-00-00 --format md
+    Example: excavate report runs/slate_ablation/2026-12-13_21-00-00 --format md --out report/
     """
-    raise _fail("excavate report is not built yet (issue: report and tune)", EXIT_NOT_AVAILABLE)
+    from excavate.report import ReportError, build_report
+
+    try:
+        build_report(
+            run_dirs,
+            fmt=fmt,
+            out_dir=out,
+            baseline=baseline,
+            figures=figures,
+            scoops_for_traces=scoop,
+            console=console,
+            volume_method=volume_method,
+            error_bars=error_bars,
+        )
+    except ReportError as exc:
+        raise _fail(str(exc)) from None
 
 
 @tune_app.command("gains")
@@ -276,6 +320,27 @@ def tune_primitives(file: Annotated[Path, typer.Argument(help="Experiment file."
     raise _fail(
         "excavate tune primitives is not built yet (issue: report and tune)", EXIT_NOT_AVAILABLE
     )
+
+
+@app.command("virtual-ur5e")
+def virtual_ur5e(
+    host: Annotated[
+        str, typer.Option(help="Loopback address to listen on (ports 29999, 30003, 30004).")
+    ] = "127.0.0.1",
+    unlock_delay_s: Annotated[
+        float, typer.Option(help="UR's wait before a protective stop may be unlocked.")
+    ] = 5.0,
+) -> None:
+    """Start a virtual UR5e controller (a test double and rehearsal tool, not a real arm).
+
+    Example: excavate virtual-ur5e --host 127.0.0.1
+    """
+    from excavate.backends.virtual_ur5e import serve
+
+    try:
+        serve(host, unlock_delay_s=unlock_delay_s)
+    except OSError as exc:
+        raise _fail(f"cannot listen on {host}: {exc.strerror}") from None
 
 
 def main() -> None:

@@ -31,7 +31,7 @@ import yaml
 
 from excavate import __version__
 from excavate.backends import make_backend
-from excavate.backends.base import Backend, ScoopSetup
+from excavate.backends.base import Backend, ConnectionLostError, ScoopSetup
 from excavate.config.experiment import Condition, Experiment
 from excavate.config.loader import LoadedExperiment
 from excavate.config.terrain import TerrainPreset
@@ -183,6 +183,10 @@ def execute(pool: _BackendPool, run_name: str, task: ScoopTask) -> tuple[ScoopRe
             region_xy_m=trajectory.region_xy_m(margin_m=0.0),
         )
         result = run_scoop(backend, condition, trajectory, setup)
+    except ConnectionLostError as exc:
+        # Recorded like any failure, then the run stops (see run_experiment).
+        failure = (f"{type(exc).__name__}: {exc}", traceback.format_exc())
+        pool.discard(condition)
     except Exception as exc:  # noqa: BLE001 - a failed scoop is recorded, the run goes on
         failure = (f"{type(exc).__name__}: {exc}", traceback.format_exc())
         pool.discard(condition)
@@ -384,6 +388,7 @@ class RunOutcome:
     summary: list[dict[str, Any]]
     ran: int
     skipped: int
+    stopped_by: str | None = None
 
 
 class RunFolder:
@@ -529,6 +534,7 @@ def run_experiment(
         progress.start(tasks, skipped_records=load_records(run_dir))
     ran = 0
     status = "failed"
+    stopped_by: str | None = None
     try:
         for record, csv_bytes in _results(
             loaded, todo, workers, cache_dir, loaded.experiment.name, backend_factory
@@ -538,17 +544,29 @@ def run_experiment(
             folder.update_meta(heartbeat_at=_now())
             if progress is not None:
                 progress.advance(record)
-        status = "completed"
+            if (record.failure_reason or "").startswith(ConnectionLostError.__name__):
+                stopped_by = record.failure_reason
+                break
+        status = "failed" if stopped_by else "completed"
     except KeyboardInterrupt:
         status = "interrupted"
         raise
     finally:
         summary = summarise(load_records(run_dir))
         write_summary(run_dir, summary)
-        folder.update_meta(status=status, finished_at=_now(), heartbeat_at=_now())
+        folder.update_meta(
+            status=status, finished_at=_now(), heartbeat_at=_now(), stopped_by=stopped_by
+        )
         if progress is not None:
             progress.stop()
-    return RunOutcome(run_dir=run_dir, status=status, summary=summary, ran=ran, skipped=skipped)
+    return RunOutcome(
+        run_dir=run_dir,
+        status=status,
+        summary=summary,
+        ran=ran,
+        skipped=skipped,
+        stopped_by=stopped_by,
+    )
 
 
 def default_cache_dir() -> Path:

@@ -20,6 +20,11 @@ class BackendError(RuntimeError):
     """A backend could not do what was asked (lost connection, simulator divergence, ...)."""
 
 
+class ConnectionLostError(BackendError):
+    """The link to the robot is gone. The scoop is recorded as failed and the run stops: no
+    further scoop may start until an operator has looked at the arm."""
+
+
 class UnreachablePoseError(BackendError):
     """A commanded tip pose has no inverse-kinematics solution within the joint limits.
 

@@ -11,14 +11,17 @@ from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
-from excavate.config.angles import Angle
 from excavate.config.sim import SimBackendConfig
+from excavate.config.types import Angle, Real, Whole
 from excavate.config.ur5e import UR5eBackendConfig
 
 
 class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
+
+#: A world coordinate: within 2 m of the robot base (the UR5e reaches 0.85 m).
+Coordinate = Annotated[Real, Field(ge=-2.0, le=2.0)]
 
 Backend = Annotated[SimBackendConfig | UR5eBackendConfig, Field(discriminator="type")]
 
@@ -36,25 +39,25 @@ class TerrainRef(_Strict):
 class ScoopConfig(_Strict):
     """The penetrate-drag-scoop (PDS) motion (paper: Parameterized Scooping Primitive)."""
 
-    start_points_m: list[tuple[float, float]] = Field(
+    start_points_m: list[tuple[Coordinate, Coordinate]] = Field(
         default_factory=lambda: [(0.40, -0.08), (0.40, 0.08)],
         min_length=1,
         max_length=64,
         description="Penetration points p (x, y) on the terrain surface; trial i uses point i mod n.",
     )
-    start_jitter_m: float = Field(
+    start_jitter_m: Real = Field(
         0.01, ge=0.0, le=0.05, description="Uniform random offset of p per trial (seeded)."
     )
-    surface_z_m: float = Field(
+    surface_z_m: Real = Field(
         0.0, ge=-0.5, le=0.5, description="World height of the terrain surface."
     )
     heading_rad: Angle = Field(
         0.0, ge=-math.pi, le=math.pi, description="theta_base: drag direction about world z."
     )
-    depth_m: float = Field(
+    depth_m: Real = Field(
         0.07, gt=0.0, le=0.18, description="d: penetration depth below the surface."
     )
-    drag_length_m: float = Field(0.25, ge=0.0, le=0.6, description="l: horizontal drag at depth.")
+    drag_length_m: Real = Field(0.25, ge=0.0, le=0.6, description="l: horizontal drag at depth.")
     attack_angle_rad: Angle = Field(
         5 * math.pi / 6,
         gt=math.pi / 2,
@@ -68,17 +71,17 @@ class ScoopConfig(_Strict):
         le=math.pi / 2,
         description="beta: scoop pitch at the end of the scoop phase (negative = tip raised).",
     )
-    lift_height_m: float = Field(
+    lift_height_m: Real = Field(
         0.10, gt=0.0, le=0.4, description="h: end height of the tip above the surface."
     )
-    penetrate_speed_m_s: float = Field(
+    penetrate_speed_m_s: Real = Field(
         0.04, gt=0.0, le=0.25, description="Tip speed along the penetration path."
     )
-    drag_speed_m_s: float = Field(0.05, gt=0.0, le=0.25, description="Tip speed along the drag.")
-    scoop_duration_s: float = Field(
+    drag_speed_m_s: Real = Field(0.05, gt=0.0, le=0.25, description="Tip speed along the drag.")
+    scoop_duration_s: Real = Field(
         1.5, gt=0.0, le=10.0, description="Time to rotate the pitch to beta."
     )
-    lift_speed_m_s: float = Field(0.05, gt=0.0, le=0.25, description="Vertical speed of the lift.")
+    lift_speed_m_s: Real = Field(0.05, gt=0.0, le=0.25, description="Vertical speed of the lift.")
 
 
 class PrimitivesConfig(_Strict):
@@ -87,16 +90,16 @@ class PrimitivesConfig(_Strict):
     swivel_amplitude_rad: Angle = Field(
         0.0, ge=0.0, le=math.pi / 3, description="A_swivel (paper: pi/16, pi/8, 3pi/16)."
     )
-    swivel_frequency_hz: float = Field(
+    swivel_frequency_hz: Real = Field(
         0.5, gt=0.0, le=5.0, description="f_swivel (paper: 0.5, 1, 2 Hz)."
     )
     twist_amplitude_rad: Angle = Field(
         0.0, ge=0.0, le=math.pi / 3, description="A_twist (paper: pi/12, pi/6, pi/4)."
     )
-    twist_frequency_hz: float = Field(
+    twist_frequency_hz: Real = Field(
         0.5, gt=0.0, le=5.0, description="f_twist (paper: 0.5, 1, 2 Hz)."
     )
-    dive_curve: float = Field(
+    dive_curve: Real = Field(
         0.0, ge=0.0, le=1.0, description="s: 0 = PDS, 1 = fully smoothed Bezier path."
     )
 
@@ -105,14 +108,14 @@ class ImpedanceConfig(_Strict):
     """Admittance control toward the plan: M x'' = f + K e - B x' (method.md sign)."""
 
     type: Literal["impedance"] = "impedance"
-    stiffness_linear_n_m: float = Field(750.0, gt=0.0, le=1e5)
-    stiffness_rotational_nm_rad: float = Field(80.0, gt=0.0, le=1e4)
-    damping_linear_ns_m: float = Field(330.0, ge=0.0, le=1e5)
-    damping_rotational_nms_rad: float = Field(12.0, ge=0.0, le=1e4)
-    mass_linear_kg: float = Field(
+    stiffness_linear_n_m: Real = Field(750.0, gt=0.0, le=1e5)
+    stiffness_rotational_nm_rad: Real = Field(80.0, gt=0.0, le=1e4)
+    damping_linear_ns_m: Real = Field(330.0, ge=0.0, le=1e5)
+    damping_rotational_nms_rad: Real = Field(12.0, ge=0.0, le=1e4)
+    mass_linear_kg: Real = Field(
         1.0, gt=0.0, le=1e3, description="M on the translational axes (paper: identity)."
     )
-    inertia_rotational_kg_m2: float = Field(
+    inertia_rotational_kg_m2: Real = Field(
         1.0, gt=0.0, le=1e3, description="M on the rotational axes (paper: identity)."
     )
 
@@ -125,20 +128,20 @@ class RAICConfig(ImpedanceConfig):
     """
 
     type: Literal["raic"] = "raic"  # type: ignore[assignment]
-    f_max_n: float = Field(
+    f_max_n: Real = Field(
         60.0, gt=0.0, le=1000.0, description="Force that trips the P-stop (paper: 60 N)."
     )
-    t_max_nm: float = Field(
+    t_max_nm: Real = Field(
         10.0, gt=0.0, le=200.0, description="Torque that trips the P-stop (paper: 10 Nm)."
     )
-    cutoff_force_n: float | None = Field(None, ge=0.0)
-    cutoff_torque_nm: float | None = Field(None, ge=0.0)
-    scale_force_per_n: float | None = Field(None, gt=0.0)
-    scale_torque_per_nm: float | None = Field(None, gt=0.0)
-    feedback_cutoff_force_n: float | None = Field(None, ge=0.0)
-    feedback_cutoff_torque_nm: float | None = Field(None, ge=0.0)
-    feedback_scale_force_per_n: float | None = Field(None, gt=0.0)
-    feedback_scale_torque_per_nm: float | None = Field(None, gt=0.0)
+    cutoff_force_n: Real | None = Field(None, ge=0.0)
+    cutoff_torque_nm: Real | None = Field(None, ge=0.0)
+    scale_force_per_n: Real | None = Field(None, gt=0.0)
+    scale_torque_per_nm: Real | None = Field(None, gt=0.0)
+    feedback_cutoff_force_n: Real | None = Field(None, ge=0.0)
+    feedback_cutoff_torque_nm: Real | None = Field(None, ge=0.0)
+    feedback_scale_force_per_n: Real | None = Field(None, gt=0.0)
+    feedback_scale_torque_per_nm: Real | None = Field(None, gt=0.0)
 
 
 Controller = Annotated[ImpedanceConfig | RAICConfig, Field(discriminator="type")]
@@ -147,8 +150,8 @@ Controller = Annotated[ImpedanceConfig | RAICConfig, Field(discriminator="type")
 class PStopLimits(_Strict):
     """Loads that trigger a protective stop (paper: 60 N, 10 Nm at the tip)."""
 
-    force_n: float = Field(60.0, gt=0.0, le=1000.0)
-    torque_nm: float = Field(10.0, gt=0.0, le=200.0)
+    force_n: Real = Field(60.0, gt=0.0, le=1000.0)
+    torque_nm: Real = Field(10.0, gt=0.0, le=200.0)
 
 
 class Setup(_Strict):
@@ -178,7 +181,7 @@ class Condition(Setup):
         description="What a report row calls this condition (default: its name); "
         "conditions of one method on several terrains share it.",
     )
-    trials: int | None = Field(
+    trials: Whole | None = Field(
         None,
         ge=1,
         le=10000,
@@ -200,13 +203,13 @@ class Experiment(Setup):
         description="Names the run folder runs/<name>/.",
     )
     description: str = ""
-    seed: int = Field(
+    seed: Whole = Field(
         0,
         ge=0,
         lt=2**31,
         description="Experiment seed; trial i's seed derives from it and i alone.",
     )
-    trials: int = Field(12, ge=1, le=10000, description="Scoops per condition.")
+    trials: Whole = Field(12, ge=1, le=10000, description="Scoops per condition.")
     backend: Backend = Field(
         default_factory=SimBackendConfig, description="sim or ur5e (discriminated by type)."
     )

@@ -25,10 +25,10 @@ from typing import Any
 import yaml
 from pydantic import BaseModel, ValidationError
 
-from excavate.config.angles import parse_angle_expression
 from excavate.config.experiment import Condition, Experiment, ImpedanceConfig, RAICConfig, Setup
 from excavate.config.sim import SimBackendConfig
 from excavate.config.terrain import PRESET_DIR, TerrainPreset, preset_names
+from excavate.config.types import parse_angle_expression
 from excavate.config.ur5e import UR5eBackendConfig
 from excavate.config.yaml_lines import Path_, YamlError, load_yaml_with_lines
 
@@ -337,6 +337,16 @@ def _expand(
 ) -> list[_ConditionSpec]:
     specs: list[_ConditionSpec] = []
     if conditions_raw is not None:
+        if isinstance(conditions_raw, list) and len(conditions_raw) > MAX_GRID_POINTS:
+            problems.append(
+                Problem(
+                    "conditions",
+                    f"{len(conditions_raw)} conditions; the limit is {MAX_GRID_POINTS}",
+                    lines.get(("conditions",)),
+                    file,
+                )
+            )
+            return []
         if not isinstance(conditions_raw, list):
             problems.append(
                 Problem(

@@ -1,7 +1,9 @@
-"""Angles written as numbers or as expressions of pi (``5*pi/6``, ``pi/16``, ``-pi/6``).
+"""Field types of the config models.
 
-The expression is parsed with :mod:`ast` and only numbers, ``pi``, unary +/- and + - * / and
-parentheses are allowed: nothing is ever evaluated with ``eval``.
+* :data:`Angle`: radians, written as numbers or as expressions of pi (``5*pi/6``, ``pi/16``),
+  parsed with :mod:`ast` (numbers, ``pi``, + - * / and parentheses only; never ``eval``).
+* :data:`Real` and :data:`Whole`: floats and ints that refuse ``true``/``false``: YAML reads
+  ``seed: yes`` as a boolean, and Pydantic would otherwise take it as 1.
 """
 
 from __future__ import annotations
@@ -66,11 +68,21 @@ def parse_angle_expression(text: str) -> float:
     return result
 
 
+def _refuse_bool(v: Any) -> Any:
+    if isinstance(v, bool):
+        raise ValueError(f"must be a number, got {str(v).lower()}")
+    return v
+
+
 def _coerce_angle(v: Any) -> Any:
     if isinstance(v, str):
         return parse_angle_expression(v)
-    return v
+    return _refuse_bool(v)
 
 
 #: A float field in radians that also accepts ``"5*pi/6"``-style strings.
 Angle = Annotated[float, BeforeValidator(_coerce_angle)]
+#: A float field that refuses booleans.
+Real = Annotated[float, BeforeValidator(_refuse_bool)]
+#: An int field that refuses booleans.
+Whole = Annotated[int, BeforeValidator(_refuse_bool)]

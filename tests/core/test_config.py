@@ -9,7 +9,7 @@ from typer.testing import CliRunner
 
 from excavate.cli import app
 from excavate.config import ConfigError, load_experiment
-from excavate.config.angles import parse_angle_expression
+from excavate.config.types import parse_angle_expression
 
 REPO = Path(__file__).resolve().parents[2]
 SHIPPED = sorted(

@@ -130,3 +130,21 @@ def test_backend_exception_is_a_failed_record_and_the_run_goes_on(tmp_path, load
         r.status == "failed" and "diverged" in r.failure_reason and "Traceback" in r.traceback
         for r in records
     )
+
+
+def test_lost_connection_records_the_scoop_and_stops_the_run(tmp_path, loaded):
+    from excavate.backends.base import ConnectionLostError
+
+    class Dropping(FakeBackend):
+        def command(self, pose):
+            if self.steps > 30:
+                raise ConnectionLostError("RTDE connection to 127.0.0.2 lost")
+            super().command(pose)
+
+    outcome = run_experiment(
+        loaded, tmp_path / "run", backend_factory=lambda *a, **k: Dropping(), cache_dir=tmp_path
+    )
+    records = load_records(tmp_path / "run")
+    assert outcome.status == "failed" and "lost" in outcome.stopped_by
+    assert len(records) == 1 and records[0].status == "failed"
+    assert json.loads((tmp_path / "run" / "meta.json").read_text())["status"] == "failed"
