@@ -171,7 +171,15 @@ def run(
     force: Annotated[
         bool, typer.Option(help="Resume even if the config or code changed (recorded).")
     ] = False,
-    workers: Annotated[int, typer.Option(min=1, max=64, help="Parallel processes.")] = 1,
+    workers: Annotated[
+        int, typer.Option(min=1, max=64, help="Parallel processes (or Ray CPUs).")
+    ] = 1,
+    executor: Annotated[
+        str, typer.Option(help="local (processes on this machine) or ray.")
+    ] = "local",
+    address: Annotated[
+        str | None, typer.Option(help="Ray cluster address (with --executor ray).")
+    ] = None,
     gui: Annotated[bool, typer.Option(help="Open the PyBullet viewer (simulator only).")] = False,
     yes: Annotated[
         bool, typer.Option("--yes", help="Operator confirmation to move a real arm.")
@@ -204,6 +212,10 @@ def run(
         )
     if workers > 1 and gui:
         raise _fail("--gui needs --workers 1")
+    if executor not in ("local", "ray"):
+        raise _fail(f"--executor must be local or ray, got {executor!r}")
+    if e.backend.type == "ur5e" and (workers > 1 or executor != "local"):
+        raise _fail("a real arm runs one scoop at a time: use --workers 1 and the local executor")
     run_dir = resume if resume is not None else (out or default_run_dir(e))
     if out is not None and resume is not None and out != resume:
         raise _fail("give either --out or --resume, not both")
@@ -213,6 +225,8 @@ def run(
             loaded,
             run_dir,
             workers=workers,
+            executor=executor,
+            address=address,
             resume=resume is not None,
             force=force,
             progress=progress,

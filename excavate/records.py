@@ -50,6 +50,10 @@ TIMESERIES_COLUMNS: tuple[str, ...] = (
     "tz_nm",
 )
 
+#: Record fields that measure the host, not the scoop (wall time, loop jitter): they differ between
+#: two runs of the same seeds and are left out when records are compared.
+HOST_DEPENDENT_FIELDS = ("wall_time_s", "timing")
+
 STATUS_OK = "ok"
 STATUS_FAILED = "failed"
 
@@ -102,6 +106,13 @@ class ScoopRecord:
     def to_json(self) -> str:
         """The record as indented JSON, non-finite numbers written as null."""
         return json.dumps(_finite(asdict(self)), indent=2, sort_keys=True) + "\n"
+
+    def comparable(self) -> dict[str, Any]:
+        """The record without :data:`HOST_DEPENDENT_FIELDS`: equal for equal seeds and code."""
+        data = json.loads(self.to_json())
+        for key in HOST_DEPENDENT_FIELDS:
+            data.pop(key, None)
+        return data
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> ScoopRecord:

@@ -267,6 +267,7 @@ def _record(
 
 _WORKER_POOL: _BackendPool | None = None
 _WORKER_RUN_NAME = ""
+_WORKER_KEY = ""  # which experiment a Ray worker's pool was built for
 
 
 def _worker_init(
@@ -284,6 +285,58 @@ def _worker_execute(task: ScoopTask) -> tuple[ScoopRecord, bytes]:
     return execute(_WORKER_POOL, _WORKER_RUN_NAME, task)
 
 
+def _ray_task(
+    init_args: tuple[str, dict[str, str], str, str], task: ScoopTask
+) -> tuple[ScoopRecord, bytes]:
+    """One scoop as a Ray task: the worker process keeps its backends between tasks."""
+    global _WORKER_KEY
+    key = hashlib.sha256(json.dumps(init_args, sort_keys=True).encode()).hexdigest()
+    if _WORKER_POOL is None or key != _WORKER_KEY:
+        if _WORKER_POOL is not None:
+            _WORKER_POOL.close()
+        _worker_init(*init_args)
+        _WORKER_KEY = key
+    return _worker_execute(task)
+
+
+def _ray_results(
+    init_args: tuple[str, dict[str, str], str, str],
+    tasks: list[ScoopTask],
+    workers: int,
+    address: str | None,
+) -> Iterator[tuple[ScoopRecord, bytes]]:
+    """Scoops as Ray tasks on a cluster (``address``) or a local Ray instance; results in the
+    order they finish, written by the driver."""
+    try:
+        import ray
+    except ImportError:
+        raise RunError("--executor ray needs Ray: pip install 'excavate[cluster]'") from None
+    started_here = not ray.is_initialized()
+    if started_here:
+        kwargs: dict[str, Any] = {"include_dashboard": False, "log_to_driver": False}
+        if address:
+            kwargs["address"] = address
+        else:
+            kwargs["num_cpus"] = workers
+        try:
+            ray.init(**kwargs)
+        except (ConnectionError, RuntimeError, ValueError) as exc:
+            raise RunError(
+                f"cannot reach the Ray cluster at {address or 'a local instance'}: {exc}"
+            ) from None
+    remote = ray.remote(num_cpus=1, max_retries=0)(_ray_task)
+    pending = [remote.remote(init_args, task) for task in tasks]
+    try:
+        while pending:
+            done, pending = ray.wait(pending, num_returns=1)
+            yield ray.get(done[0])
+    finally:
+        for ref in pending:
+            ray.cancel(ref, force=True)
+        if started_here:
+            ray.shutdown()
+
+
 def _results(
     loaded: LoadedExperiment,
     tasks: list[ScoopTask],
@@ -291,7 +344,18 @@ def _results(
     cache_dir: Path,
     run_name: str,
     factory: BackendFactory,
+    executor: str = "local",
+    address: str | None = None,
 ) -> Iterator[tuple[ScoopRecord, bytes]]:
+    init_args = (
+        loaded.experiment.model_dump_json(),
+        {k: v.model_dump_json() for k, v in loaded.terrains.items()},
+        str(cache_dir),
+        run_name,
+    )
+    if executor == "ray":
+        yield from _ray_results(init_args, tasks, workers, address)
+        return
     if workers <= 1:
         pool = _BackendPool(loaded.experiment, loaded.terrains, cache_dir, factory)
         try:
@@ -301,12 +365,6 @@ def _results(
             pool.close()
         return
     ctx = mp.get_context("spawn")  # a fresh interpreter per worker: one PyBullet instance each
-    init_args = (
-        loaded.experiment.model_dump_json(),
-        {k: v.model_dump_json() for k, v in loaded.terrains.items()},
-        str(cache_dir),
-        run_name,
-    )
     with ctx.Pool(
         workers, initializer=_worker_init, initargs=init_args, maxtasksperchild=None
     ) as pool:
@@ -500,6 +558,8 @@ def run_experiment(
     progress: Any = None,
     argv: list[str] | None = None,
     backend_factory: BackendFactory = make_backend,
+    executor: str = "local",
+    address: str | None = None,
 ) -> RunOutcome:
     """Carry out every scoop of an experiment into ``run_dir``.
 
@@ -513,6 +573,9 @@ def run_experiment(
         progress: an object with ``start(tasks)``, ``advance(record)`` and ``stop()``, or None.
         argv: the command line, for meta.json.
         backend_factory: builds backends (tests pass a fake; workers always use the real one).
+        executor: ``local`` (this process or ``workers`` processes) or ``ray`` (Ray tasks on the
+            cluster at ``address``, or on a local Ray instance with ``workers`` CPUs).
+        address: the Ray cluster address.
 
     Returns:
         The outcome with the per-condition summary.
@@ -537,7 +600,14 @@ def run_experiment(
     stopped_by: str | None = None
     try:
         for record, csv_bytes in _results(
-            loaded, todo, workers, cache_dir, loaded.experiment.name, backend_factory
+            loaded,
+            todo,
+            workers,
+            cache_dir,
+            loaded.experiment.name,
+            backend_factory,
+            executor,
+            address,
         ):
             write_scoop(run_dir, record, csv_bytes)
             ran += 1
