@@ -35,7 +35,7 @@ def make_backend(
     if isinstance(config, UR5eBackendConfig):
         try:
             from excavate.backends.ur5e.backend import UR5eBackend
-        except ImportError as exc:  # the hardware backend is not in this build yet
+        except ImportError as exc:  # ur_rtde missing from this install
             raise NotImplementedError(f"the ur5e backend is not available: {exc}") from None
         return UR5eBackend(config, limits)
     raise ValueError(f"unknown backend type {config.type!r}")

@@ -14,6 +14,26 @@ Coordinate = Annotated[Real, Field(ge=-2.0, le=2.0)]
 Offset = Annotated[Real, Field(ge=-4.0, le=4.0)]
 
 
+class CameraConfig(BaseModel):
+    """A depth camera looking down at the bed (Intel RealSense through pyrealsense2)."""
+
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
+
+    serial: str | None = Field(
+        None, max_length=64, description="Camera serial number (None: the first one found)."
+    )
+    pose_m_rad: tuple[Offset, Offset, Offset, Offset, Offset, Offset] = Field(
+        description="Camera (optical frame) pose in the robot base frame [x, y, z, rx, ry, rz]."
+    )
+    cell_m: Real = Field(0.005, ge=0.001, le=0.05, description="Height-map grid.")
+    margin_m: Real = Field(
+        0.08, ge=0.0, le=0.5, description="Height map beyond the planned tip path on every side."
+    )
+    max_range_m: Real = Field(
+        2.0, gt=0.1, le=10.0, description="Depth readings beyond are dropped."
+    )
+
+
 class UR5eBackendConfig(BaseModel):
     """A real UR5e over RTDE (ur-rtde). Every commanded pose is checked against these limits."""
 
@@ -59,10 +79,51 @@ class UR5eBackendConfig(BaseModel):
     max_deadline_misses: Whole = Field(
         25, ge=0, description="Loop periods over 2x the period before a scoop is marked late."
     )
+    approach_speed_m_s: Real = Field(
+        0.10, gt=0.0, le=1.0, description="moveL speed to and from the approach pose."
+    )
+    descend_speed_m_s: Real = Field(
+        0.02, gt=0.0, le=1.0, description="Slow moveL speed from the approach pose to the start."
+    )
+    move_acceleration_m_s2: Real = Field(
+        0.5, gt=0.0, le=2.0, description="moveL tool acceleration (and stopL deceleration)."
+    )
+    stop_deceleration_m_s2: Real = Field(
+        10.0, gt=0.0, le=40.0, description="servoStop deceleration (ur_rtde's default 10)."
+    )
+    pstop_unlock_wait_s: Real = Field(
+        5.0,
+        ge=0.0,
+        le=120.0,
+        description="Wait after a protective stop before unlocking (UR refuses before 5 s; lower "
+        "only for rehearsals against the virtual controller).",
+    )
+    pstop_recovery_timeout_s: Real = Field(
+        15.0, gt=0.0, le=120.0, description="Time after the wait for unlocking and restarting."
+    )
+    pstop_debounce_s: Real = Field(
+        0.006,
+        ge=0.0,
+        le=0.1,
+        description="The software P-stop trips once the wrench exceeds the limits this long.",
+    )
+    stale_data_timeout_s: Real = Field(
+        0.1, gt=0.0, le=2.0, description="No new RTDE sample this long counts as a lost link."
+    )
+    camera: CameraConfig | None = Field(
+        None, description="Optional depth camera (pyrealsense2) for a height-map volume."
+    )
 
     @model_validator(mode="after")
     def _box_not_empty(self) -> UR5eBackendConfig:
         for axis, lo, hi in zip("xyz", self.workspace_min_m, self.workspace_max_m, strict=True):
             if lo >= hi:
                 raise ValueError(f"workspace_min_m.{axis} must be below workspace_max_m.{axis}")
+        return self
+
+    @model_validator(mode="after")
+    def _moves_within_speed_limit(self) -> UR5eBackendConfig:
+        for name in ("approach_speed_m_s", "descend_speed_m_s"):
+            if getattr(self, name) > self.max_tip_speed_m_s:
+                raise ValueError(f"{name} must not exceed max_tip_speed_m_s")
         return self
