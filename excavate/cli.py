@@ -303,37 +303,255 @@ def report(
 
 
 @tune_app.command("gains")
-def tune_gains(file: Annotated[Path, typer.Argument(help="Experiment file.")]) -> None:
+def tune_gains(
+    file: Annotated[Path, typer.Argument(help="Experiment file.")],
+    out: Annotated[
+        Path | None,
+        typer.Option("--out", help="Tuning folder (default runs/tune/gains/<name>/<time>)."),
+    ] = None,
+    max_trials: Annotated[
+        int, typer.Option("--max-trials", min=1, max=100, help="Most trials per stage.")
+    ] = 12,
+    fragment: Annotated[
+        Path | None,
+        typer.Option(help="Where the controller fragment goes (default <out>/gains.yaml)."),
+    ] = None,
+    scoops: Annotated[int, typer.Option(min=1, max=100, help="Scoops per trial.")] = 2,
+    terrain: Annotated[
+        str | None, typer.Option(help="Terrain preset to tune on (default: a pilot picks).")
+    ] = None,
+    k_start: Annotated[float, typer.Option(min=1.0, help="First linear stiffness (N/m).")] = 100.0,
+    k_factor: Annotated[float, typer.Option(min=1.01, help="Stiffness schedule ratio.")] = 1.25,
+    b_start: Annotated[float, typer.Option(min=0.1, help="First linear damping (Ns/m).")] = 10.0,
+    b_factor: Annotated[float, typer.Option(min=1.01, help="Damping schedule ratio.")] = 1.5,
+    max_reversals: Annotated[
+        int, typer.Option(min=0, help="Most tracking-error reversals after contact.")
+    ] = 1,
+    set_: SetOption = None,
+) -> None:
     """Raise stiffness until PDS penetrates, then damping until oscillation is small.
 
-    Example: excavate tune gains configs/slate_ablation.yaml
+    Stiffness (linear:rotational = 750:80) rises on a geometric schedule until every scoop reaches
+    90% of the planned depth without a P-stop; then damping (330:12) rises until the tracking error
+    after first contact reverses at most --max-reversals times (docs/tune.md).
+
+    Example: excavate tune gains configs/slate_ablation.yaml --out runs/tune/slate_gains
     """
-    raise _fail("excavate tune gains is not built yet (issue: report and tune)", EXIT_NOT_AVAILABLE)
+    from excavate.tune.common import TrialRunner, TuneError, TuneProgress, stamp
+    from excavate.tune.gains import GainSettings, failure_message
+    from excavate.tune.gains import tune_gains as run_tuner
+    from excavate.tune.tables import gains_table, pilot_table
+
+    loaded = _load(file, set_)
+    out_dir = out or Path("runs") / "tune" / "gains" / loaded.experiment.name / stamp()
+    settings = GainSettings(
+        scoops=scoops,
+        max_trials=max_trials,
+        k_start_n_m=k_start,
+        k_factor=k_factor,
+        b_start_ns_m=b_start,
+        b_factor=b_factor,
+        max_reversals=max_reversals,
+        terrain=terrain,
+    )
+    try:
+        with TuneProgress(console, None) as bars:
+            result = run_tuner(
+                loaded, out_dir, settings, TrialRunner(progress=bars, argv=sys.argv), fragment
+            )
+    except TuneError as exc:
+        raise _fail(str(exc), exc.code) from None
+    except KeyboardInterrupt:
+        err_console.print(f"[yellow]interrupted[/]: the trials so far are in {out_dir}")
+        raise typer.Exit(130) from None
+    if result.pilot:
+        console.print(pilot_table(result.pilot))
+    console.print(gains_table(result))
+    if result.fragment is None:
+        raise _fail(failure_message(result, settings), 1)
+    console.print(
+        f"[green]gains[/] {result.controller} -> {result.fragment} (evidence: {out_dir})",
+        highlight=False,
+    )
 
 
 @tune_app.command("limits")
 def tune_limits(
-    f_max_n: Annotated[float, typer.Option(help="P-stop force.")] = 60.0,
-    t_max_nm: Annotated[float, typer.Option(help="P-stop torque.")] = 10.0,
+    f_max_n: Annotated[
+        float | None, typer.Option(help="P-stop force, N (default 60, the paper's).")
+    ] = None,
+    t_max_nm: Annotated[
+        float | None, typer.Option(help="P-stop torque, Nm (default 10, the paper's).")
+    ] = None,
+    from_hardware: Annotated[
+        bool,
+        typer.Option(
+            "--from-hardware", help="Measure F_max/T_max: push the tip until the arm P-stops."
+        ),
+    ] = False,
+    host: Annotated[
+        str | None, typer.Option(help="UR controller address (--from-hardware).")
+    ] = None,
+    yes: Annotated[
+        bool, typer.Option("--yes", help="Operator confirmation: ready to push the arm.")
+    ] = False,
+    timeout_s: Annotated[
+        float, typer.Option(min=1.0, max=600.0, help="Give up without a P-stop after this long.")
+    ] = 60.0,
+    fragment: Annotated[Path, typer.Option(help="Where the RAIC fragment goes.")] = Path(
+        "raic.yaml"
+    ),
+    force: Annotated[bool, typer.Option(help="Overwrite an existing --fragment.")] = False,
 ) -> None:
     """RAIC cut-offs and scales from the P-stop loads (the paper's rule).
 
-    Example: excavate tune limits --f-max-n 60 --t-max-nm 10
+    c = 25% of max, s = 1/(50% of max), c_fb = 0, s_fb = 1/(25% of max), from F_max on the force
+    axes and T_max on the torque axes. With --from-hardware the peak |force| and |torque| read at
+    500 Hz until the protective stop are F_max and T_max.
+
+    Example: excavate tune limits --f-max-n 60 --t-max-nm 10 --fragment raic.yaml
+
+    Example: excavate tune limits --from-hardware --host 192.168.1.10 --yes
     """
-    raise _fail(
-        "excavate tune limits is not built yet (issue: report and tune)", EXIT_NOT_AVAILABLE
-    )
+    from excavate.tune.common import TuneError, write_fragment
+    from excavate.tune.limits import limits_fragment, limits_table, record_push
+
+    if fragment.exists() and not force:
+        raise _fail(f"{fragment} exists: add --force to overwrite it, or choose another --fragment")
+    if from_hardware:
+        if f_max_n is not None or t_max_nm is not None:
+            raise _fail("give either --from-hardware or --f-max-n/--t-max-nm, not both")
+        if not host:
+            raise _fail("--from-hardware needs --host (the UR controller's address)")
+        if not yes:
+            raise _fail(
+                "--from-hardware ends in a protective stop of a real arm: add --yes once an operator "
+                "stands ready to push the scoop's tip (docs/tune.md)"
+            )
+    try:
+        if from_hardware:
+            assert host is not None
+            console.print(
+                f"Reading the wrench of {host} at 500 Hz. Push the scoop's tip firmly until the "
+                f"arm protective-stops (timeout {timeout_s:g} s).",
+                highlight=False,
+            )
+            push = record_push(host, timeout_s=timeout_s)
+            f_max, t_max = push.peak_force_n, push.peak_torque_nm
+            source = f"measured on {host}: {push.samples} readings over {push.duration_s:.1f} s"
+        else:
+            f_max = 60.0 if f_max_n is None else f_max_n
+            t_max = 10.0 if t_max_nm is None else t_max_nm
+            source = "given"
+        data = limits_fragment(f_max, t_max)
+        console.print(limits_table(data["controller"], source))
+        write_fragment(
+            fragment,
+            data,
+            [
+                f"excavate tune limits: F_max = {f_max:.4g} N, T_max = {t_max:.4g} Nm ({source})",
+                "RAIC: c = 25% of max, s = 1/(50% of max), c_fb = 0, s_fb = 1/(25% of max)",
+                "include it from an experiment file: include: [raic.yaml]",
+            ],
+        )
+    except TuneError as exc:
+        raise _fail(str(exc), exc.code) from None
+    console.print(f"[green]wrote[/] {fragment}", highlight=False)
 
 
 @tune_app.command("primitives")
-def tune_primitives(file: Annotated[Path, typer.Argument(help="Experiment file.")]) -> None:
+def tune_primitives(
+    file: Annotated[Path, typer.Argument(help="Experiment file.")],
+    terrain: Annotated[str, typer.Option(help="Terrain preset to search on.")],
+    budget: Annotated[
+        int, typer.Option(min=1, max=10000, help="Finished trials wanted in the study in all.")
+    ],
+    max_pstop_rate: Annotated[
+        float, typer.Option(min=0.0, max=1.0, help="Largest feasible P-stop rate.")
+    ] = 0.25,
+    trials_per_point: Annotated[
+        int, typer.Option(min=1, max=1000, help="Scoops per trial (paper: 6).")
+    ] = 3,
+    study_dir: Annotated[
+        Path | None,
+        typer.Option(help="Study folder (default runs/tune/primitives/<name>_<terrain>)."),
+    ] = None,
+    resume: Annotated[bool, typer.Option(help="Continue the study in --study-dir.")] = False,
+    condition: Annotated[
+        str | None,
+        typer.Option(help="Condition whose setup is searched (default: the first on --terrain)."),
+    ] = None,
+    seed: Annotated[int, typer.Option(min=0, help="Sampler seed.")] = 0,
+    space: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--space", help="Narrow a range: NAME=LOW:HIGH, e.g. swivel_frequency_hz=0.25:2."
+        ),
+    ] = None,
+    fragment: Annotated[
+        Path | None,
+        typer.Option(
+            help="Where the primitives fragment goes (default <study-dir>/primitives.yaml)."
+        ),
+    ] = None,
+    set_: SetOption = None,
+) -> None:
     """Search primitive parameters that maximise volume under a P-stop bound.
 
+    Optuna's TPE (seeded) proposes A_swivel, f_swivel, A_twist, f_twist and s within the config's
+    field limits; every trial is a run folder; the study is an SQLite file, so --resume continues
+    it and runs only budget - finished new trials (docs/tune.md).
+
     Example: excavate tune primitives configs/gravel_ablation.yaml --terrain gravel --budget 40
+
+    Example: excavate tune primitives configs/gravel_ablation.yaml --terrain gravel --budget 60 --resume
     """
-    raise _fail(
-        "excavate tune primitives is not built yet (issue: report and tune)", EXIT_NOT_AVAILABLE
+    from excavate.tune.common import TrialRunner, TuneError, TuneProgress, condition_for_terrain
+    from excavate.tune.primitives import SearchSettings, parse_space, search_space
+    from excavate.tune.primitives import tune_primitives as run_search
+    from excavate.tune.tables import search_table
+
+    loaded = _load(file, set_)
+    name = loaded.experiment.name
+    folder = study_dir or Path("runs") / "tune" / "primitives" / f"{name}_{terrain}"
+    try:
+        dims = search_space(parse_space(space or []))
+        chosen = condition_for_terrain(loaded, terrain, condition)
+        settings = SearchSettings(
+            budget=budget,
+            max_pstop_rate=max_pstop_rate,
+            trials_per_point=trials_per_point,
+            seed=seed,
+            space=dims,
+        )
+        with TuneProgress(console, budget) as bars:
+            result = run_search(
+                loaded,
+                chosen,
+                folder,
+                settings,
+                TrialRunner(progress=bars, argv=sys.argv),
+                resume=resume,
+                fragment=fragment,
+            )
+    except TuneError as exc:
+        raise _fail(str(exc), exc.code) from None
+    except KeyboardInterrupt:
+        err_console.print(
+            f"[yellow]interrupted[/]: the study is kept; continue with --resume --study-dir {folder}"
+        )
+        raise typer.Exit(130) from None
+    console.print(search_table(result.rows, result.best, [d.name for d in dims]))
+    note = f"{result.ran} new trial(s)" + (
+        f", {result.requeued} interrupted one(s) requeued" if result.requeued else ""
     )
+    if result.fragment is None:
+        raise _fail(
+            f"no trial met the P-stop bound {max_pstop_rate:.0%} ({note}); raise --budget and "
+            f"--resume, or relax --max-pstop-rate",
+            1,
+        )
+    console.print(f"[green]best[/] -> {result.fragment} ({note}; study: {folder})", highlight=False)
 
 
 @app.command("virtual-ur5e")
