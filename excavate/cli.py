@@ -205,11 +205,12 @@ def run(
         sets.append("backend.gui=true")
     loaded = _load(file, sets)
     e = loaded.experiment
-    if e.backend.type == "ur5e" and not yes:
-        raise _fail(
-            "this config moves a real UR5e; nothing moves without operator confirmation: add --yes once the "
-            "workspace is clear (see docs/hardware.md)"
-        )
+    if e.backend.type == "ur5e":
+        from excavate.backends.ur5e.preview import confirm_run
+
+        refusal = confirm_run(e, e.backend, yes, console)
+        if refusal is not None:
+            raise _fail(refusal)
     if workers > 1 and gui:
         raise _fail("--gui needs --workers 1")
     if executor not in ("local", "ray"):

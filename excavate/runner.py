@@ -242,6 +242,10 @@ def _record(
         )
         return record, timeseries_csv(np.zeros((0, 31)), [])
     pstop_time = result.pstop_index * dt if result.pstop_index is not None else None
+    timing = dict(result.timing)
+    max_misses = getattr(experiment.backend, "max_deadline_misses", None)
+    if max_misses is not None:  # hardware: too many missed deadlines mark the scoop late
+        timing["late"] = int(timing.get("deadline_misses", 0)) > max_misses
     record = ScoopRecord(
         **common,
         status=STATUS_OK,
@@ -257,7 +261,7 @@ def _record(
         if result.pstop_index is not None
         else None,
         stop_reason=result.stop_reason,
-        timing=result.timing,
+        timing=timing,
         samples=len(result.rows),
     )
     return record, timeseries_csv(result.rows, result.phases)

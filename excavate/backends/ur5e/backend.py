@@ -223,12 +223,12 @@ class UR5eBackend(Backend):
             pose6 = r.getActualTCPPose()
             wrench = np.array(r.getActualTCPForce(), dtype=float)
             bits = int(r.getSafetyStatusBits())
+        except ConnectionLostError:  # a BackendError, so a RuntimeError: catch it first
+            self._stop_after_failure()
+            raise
         except RuntimeError as exc:
             self._stop_after_failure()
             raise ConnectionLostError(f"reading from the UR5e failed: {exc}") from exc
-        except ConnectionLostError:
-            self._stop_after_failure()
-            raise
         self._check_fresh(timestamp)
         ending = [name for bit, name in _RUN_ENDING_BITS.items() if bits & (1 << bit)]
         if ending:
@@ -278,12 +278,12 @@ class UR5eBackend(Backend):
                 )
             control.waitPeriod(self._t_cycle)
             self._t_cycle = control.initPeriod()
+        except ConnectionLostError:  # a RuntimeError too: catch it first
+            self._stop_after_failure()
+            raise
         except RuntimeError as exc:
             self._stop_after_failure()
             raise ConnectionLostError(f"sending servoL to the UR5e failed: {exc}") from exc
-        except ConnectionLostError:
-            self._stop_after_failure()
-            raise
         self._last_command = np.array(pose, dtype=float)
 
     def halt(self) -> None:
