@@ -4,9 +4,10 @@ An Optuna study (TPE, seeded) in ``<study-dir>/study.db`` (SQLite) proposes (A_s
 A_twist, f_twist, s) within the Pydantic limits of :class:`PrimitivesConfig` (or narrower
 ``space`` bounds). Each trial is a run folder ``<study-dir>/trials/trial_NNNN`` of
 ``trials_per_point`` scoops; its objective is the mean volume with P-stops counted as 0 (the rule
-of the paper's parameter sweeps). A trial whose P-stop rate exceeds the bound is infeasible: TPE
-gets the constraint ``rate - bound`` (feasible when <= 0) through ``constraints_func``, and the
-best point is the feasible trial of largest volume.
+of the paper's parameter sweeps). A trial whose P-stop rate exceeds the bound is infeasible: it
+carries the Optuna constraint ``rate - bound`` (``Trial.set_constraint``; feasible when <= 0),
+which TPE uses to model the feasible region, and the best point is the feasible trial of largest
+volume (its objective is not penalised, so the figure shows what each point really scooped).
 
 Resuming counts the COMPLETE trials and asks only ``budget - done`` new ones. The sampler's seed
 is ``seed + number of trials in the study``, so a resumed search does not redraw the points of
@@ -22,7 +23,6 @@ from __future__ import annotations
 import csv
 import io
 import math
-import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -151,10 +151,6 @@ def _optuna() -> Any:  # noqa: ANN401
     return optuna
 
 
-def _constraints(trial: Any) -> list[float]:  # noqa: ANN401
-    return list(trial.user_attrs.get("constraint", [0.0]))
-
-
 def _identity(
     loaded: LoadedExperiment, condition: Condition, settings: SearchSettings
 ) -> dict[str, Any]:
@@ -203,9 +199,7 @@ def open_study(
     existing = 0
     if db.exists():
         existing = len(optuna.load_study(study_name=STUDY_NAME, storage=storage).trials)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
-        sampler = optuna.samplers.TPESampler(seed=seed + existing, constraints_func=_constraints)
+    sampler = optuna.samplers.TPESampler(seed=seed + existing)
     study = optuna.create_study(
         study_name=STUDY_NAME,
         storage=storage,
@@ -248,7 +242,6 @@ def _objective(records: list[ScoopRecord], bound: float) -> dict[str, Any]:
         "scoops": len(ok),
         "failed": len(records) - len(ok),
         "feasible": rate <= bound,
-        "constraint": [rate - bound],
     }
 
 
@@ -319,6 +312,7 @@ def tune_primitives(
         m = _objective(records, settings.max_pstop_rate)
         for key, value in m.items():
             trial.set_user_attr(key, value)
+        trial.set_constraint("pstop_rate_over_bound", m["pstop_rate"] - settings.max_pstop_rate)
         study.tell(trial, m["volume_cm3"])
         ran += 1
         if runner.progress:
