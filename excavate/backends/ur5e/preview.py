@@ -208,31 +208,31 @@ def print_preview(
         console: where to print.
     """
     table = Table(title=f"UR5e preview: {len(previews)} scoop(s) on {config.host}")
-    for name, justify in (
-        ("condition", "left"),
-        ("trial", "right"),
-        ("start x, y (m)", "right"),
-        ("duration (s)", "right"),
-        ("tip z (m)", "right"),
-        ("max speed (m/s)", "right"),
-        ("max rot (rad/period)", "right"),
-        ("max joint (rad/s)", "right"),
-        ("flange above bed (m)", "right"),
-        ("check", "left"),
+    for name in (
+        "condition",
+        "trial",
+        "start x,y m",
+        "T s",
+        "tip z m",
+        "v max m/s",
+        "rot max rad/2ms",
+        "joint max rad/s",
+        "flange above bed m",
+        "check",
     ):
-        table.add_column(name, justify=justify)  # type: ignore[arg-type]
+        table.add_column(name, justify="left" if name in ("condition", "check") else "right")
     for p in previews:
         table.add_row(
             p.condition,
             str(p.trial),
-            f"{p.start_xy_m[0]:.3f}, {p.start_xy_m[1]:.3f}",
+            f"{p.start_xy_m[0]:.3f},{p.start_xy_m[1]:.3f}",
             f"{p.duration_s:.2f}",
-            f"{p.z_range_m[0]:.3f} .. {p.z_range_m[1]:.3f}",
+            f"{p.z_range_m[0]:.3f}..{p.z_range_m[1]:.3f}",
             f"{p.max_speed_m_s:.3f}",
             f"{p.max_rotation_step_rad:.4f}",
             f"{p.max_joint_speed_rad_s:.2f}",
             f"{p.min_flange_height_m:.3f}",
-            "[green]ok[/]" if p.ok else "[red]" + "; ".join(p.problems) + "[/]",
+            "[green]ok[/]" if p.ok else "[red]FAIL[/]",
         )
     console.print(table)
     lo, hi = config.workspace_min_m, config.workspace_max_m
@@ -243,6 +243,9 @@ def print_preview(
         f"{config.approach_height_m} m above the start",
         highlight=False,
     )
+    for p in previews:
+        for problem in p.problems:
+            console.print(f"[red]{p.condition} trial {p.trial}:[/] {problem}", highlight=False)
     bad = sum(not p.ok for p in previews)
     if bad:
         console.print(f"[bold red]{bad} scoop(s) fail the preview[/]")
