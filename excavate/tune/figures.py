@@ -48,7 +48,7 @@ def plot_gains(
         ``path``.
     """
     panels = 3 if trace is not None else 2
-    fig, axes = plt.subplots(1, panels, figsize=(4.6 * panels, 3.6), layout="constrained")
+    fig, axes = plt.subplots(1, panels, figsize=(4.6 * panels, 3.6), layout="tight")
     k = [t for t in trials if t.stage == "stiffness"]
     b = [t for t in trials if t.stage == "damping"]
     ax = axes[0]
@@ -81,7 +81,7 @@ def plot_gains(
     ax.set_title("damping (at the kept stiffness)", fontsize=9)
     if trace is not None:
         _plot_trace(axes[2], trace, settings, trace_label)
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=90)
     plt.close(fig)
     return path
 
@@ -114,7 +114,7 @@ def plot_search(rows: list[dict[str, Any]], path: Path, bound: float) -> Path:
     Returns:
         ``path``.
     """
-    fig, ax = plt.subplots(figsize=(7, 3.8), layout="constrained")
+    fig, ax = plt.subplots(figsize=(7, 3.8), layout="tight")
     ok = [r for r in rows if r["feasible"]]
     bad = [r for r in rows if not r["feasible"]]
     ax.plot(
@@ -142,6 +142,6 @@ def plot_search(rows: list[dict[str, Any]], path: Path, bound: float) -> Path:
     ax.step(xs, ys, where="post", color="k", lw=1.2, label="best feasible so far")
     ax.set(xlabel="trial", ylabel="mean volume, P-stop = 0 (cm³)")
     ax.legend(fontsize=8)
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=90)
     plt.close(fig)
     return path

@@ -13,8 +13,9 @@ excursion beyond ``pstop_roll_rad`` latches a protective stop, so large twists a
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from excavate.backends.base import Backend, Observation, ScoopSetup
 
@@ -22,6 +23,12 @@ from excavate.backends.base import Backend, Observation, ScoopSetup
 def quasi_static_fraction(k, depth_m=0.07, contact_load_n=20.0, bed_stiffness_n_m=400.0):
     """Depth reached / planned depth of a stiffness ``k`` in steady state."""
     return (k * depth_m - contact_load_n) / (k + bed_stiffness_n_m) / depth_m
+
+
+def _yaw_roll(pose):
+    """Yaw and roll of R = Rz(yaw) Ry(pitch) Rx(roll) (method.md's orientation)."""
+    r = pose[:3, :3]
+    return math.atan2(r[1, 0], r[0, 0]), math.atan2(r[2, 1], r[2, 2])
 
 
 class FakeBed(Backend):
@@ -51,7 +58,7 @@ class FakeBed(Backend):
         self.t = 0.0
         self.pose = np.array(setup.start_pose)
         self.surface_z = setup.start_pose[2, 3]
-        self.euler0 = Rotation.from_matrix(self.pose[:3, :3]).as_euler("ZYX")
+        self.yaw0, self.roll0 = _yaw_roll(self.pose)
         self.wrench = np.zeros(6)
         self.pstop = False
         self.max_depth = 0.0
@@ -71,9 +78,9 @@ class FakeBed(Backend):
         if depth > 0.0:
             self.max_depth = max(self.max_depth, depth)
             self.wrench[2] = self.contact_load_n + self.bed_stiffness_n_m * depth
-        yaw, _, roll = Rotation.from_matrix(self.pose[:3, :3]).as_euler("ZYX") - self.euler0
-        self.max_yaw = max(self.max_yaw, abs(yaw))
-        if abs(roll) > self.pstop_roll_rad:
+        yaw, roll = _yaw_roll(self.pose)
+        self.max_yaw = max(self.max_yaw, abs(yaw - self.yaw0))
+        if abs(roll - self.roll0) > self.pstop_roll_rad:
             self.wrench[3] = 2.0 * self.torque_limit_nm
         if self.t >= self.pstop_at_s:  # a buried rock, say
             self.pstop = True
