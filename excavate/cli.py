@@ -328,6 +328,9 @@ def tune_gains(
     max_reversals: Annotated[
         int, typer.Option(min=0, help="Most tracking-error reversals after contact.")
     ] = 1,
+    yes: Annotated[
+        bool, typer.Option("--yes", help="Operator confirmation to move a real arm.")
+    ] = False,
     set_: SetOption = None,
 ) -> None:
     """Raise stiffness until PDS penetrates, then damping until oscillation is small.
@@ -344,6 +347,11 @@ def tune_gains(
     from excavate.tune.tables import gains_table, pilot_table
 
     loaded = _load(file, set_)
+    if loaded.experiment.backend.type == "ur5e" and not yes:
+        raise _fail(
+            "this config moves a real UR5e in every tuning trial; nothing moves without operator "
+            "confirmation: add --yes once the workspace is clear (see docs/hardware.md)"
+        )
     out_dir = out or Path("runs") / "tune" / "gains" / loaded.experiment.name / stamp()
     settings = GainSettings(
         scoops=scoops,
@@ -495,6 +503,9 @@ def tune_primitives(
             help="Where the primitives fragment goes (default <study-dir>/primitives.yaml)."
         ),
     ] = None,
+    yes: Annotated[
+        bool, typer.Option("--yes", help="Operator confirmation to move a real arm.")
+    ] = False,
     set_: SetOption = None,
 ) -> None:
     """Search primitive parameters that maximise volume under a P-stop bound.
@@ -513,6 +524,11 @@ def tune_primitives(
     from excavate.tune.tables import search_table
 
     loaded = _load(file, set_)
+    if loaded.experiment.backend.type == "ur5e" and not yes:
+        raise _fail(
+            "this config moves a real UR5e in every tuning trial; nothing moves without operator "
+            "confirmation: add --yes once the workspace is clear (see docs/hardware.md)"
+        )
     name = loaded.experiment.name
     folder = study_dir or Path("runs") / "tune" / "primitives" / f"{name}_{terrain}"
     try:

@@ -134,3 +134,13 @@ def test_cli_bad_input_exits_2(tmp_path, short_raw, args, message):
 def test_cli_gains_on_a_missing_file_exits_2(tmp_path):
     result = CliRunner().invoke(app, ["tune", "gains", str(tmp_path / "none.yaml")])
     assert result.exit_code == 2 and "no such file" in result.output
+
+
+@pytest.mark.parametrize("command", ["gains", "primitives"])
+def test_tuning_on_a_real_arm_needs_yes(tmp_path, command):
+    (tmp_path / "arm.yaml").write_text(
+        json.dumps({"name": "arm", "backend": {"type": "ur5e", "host": "127.0.99.1"}})
+    )
+    extra = ["--terrain", "pebbles", "--budget", "1"] if command == "primitives" else []
+    result = CliRunner().invoke(app, ["tune", command, str(tmp_path / "arm.yaml"), *extra])
+    assert result.exit_code == 2 and "--yes" in result.output
