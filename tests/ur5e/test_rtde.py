@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from excavate.backends.base import SafetyViolationError, ScoopSetup
+from excavate.backends.base import ConnectionLostError, SafetyViolationError, ScoopSetup
 from excavate.backends.ur5e.backend import UR5eBackend
 from excavate.backends.virtual_ur5e import SpringWall
 from excavate.config.experiment import PStopLimits
@@ -23,11 +23,16 @@ from excavate.geometry import rot_y
 from excavate.records import TIMESERIES_COLUMNS, ScoopRecord, load_records, read_record
 from excavate.runner import plan_for, run_experiment, scoop_tasks
 
-from .conftest import SCOOP_TCP, experiment_dict, load, wait_for, write_config
+from .conftest import experiment_dict, load, wait_for, write_config
 
 SERVO_L, SERVO_STOP, TRIGGER_PSTOP, STOP_SCRIPT = 24, 16, 31, 255
 UNLOCK = "unlock protective stop"
 _CLI_TIMEOUT_S = 40.0
+
+
+def rehearsal_config(host: str, **fields: object) -> UR5eBackendConfig:
+    """The backend section of :func:`experiment_dict` (fast moves), with ``fields`` changed."""
+    return UR5eBackendConfig(**{**experiment_dict(host)["backend"], **fields})
 
 
 def _first_setup(tmp_path: Path, host: str) -> ScoopSetup:
@@ -78,9 +83,7 @@ def test_whole_scoop_over_rtde_writes_simulator_format_records(tmp_path, host, s
 
 def test_unsafe_commands_are_refused_before_they_are_sent(tmp_path, host, start_server):
     robot = start_server()
-    config = UR5eBackendConfig(
-        host=host, tcp_offset_m_rad=SCOOP_TCP, workspace_min_m=(0.05, -0.5, 0.0)
-    )
+    config = rehearsal_config(host, workspace_min_m=(0.05, -0.5, 0.0))
     with UR5eBackend(config, PStopLimits()) as backend:
         obs = backend.prepare_scoop(_first_setup(tmp_path, host))
         ok = obs.pose.copy()
@@ -149,7 +152,7 @@ def test_protective_stop_mid_scoop_is_recorded_and_recovered(tmp_path, host, sta
 
 def test_withdraw_waits_before_unlocking_then_lifts(tmp_path, host, start_server):
     robot = start_server()
-    config = UR5eBackendConfig(host=host, tcp_offset_m_rad=SCOOP_TCP, pstop_unlock_wait_s=0.6)
+    config = rehearsal_config(host, pstop_unlock_wait_s=0.6)
     with UR5eBackend(config, PStopLimits()) as backend:
         backend.prepare_scoop(_first_setup(tmp_path, host))
         robot.trigger_protective_stop("test")
@@ -243,3 +246,12 @@ def test_ctrl_c_mid_scoop_stops_the_arm_and_keeps_records(tmp_path, host, start_
     assert first is not None and first.status == "ok"
     assert not (run_dir / "scoops/base/trial_001.json").exists()
     print(f"SIGINT -> program stopped in {stop_latency_s * 1e3:.0f} ms")
+
+
+def test_no_controller_is_a_lost_connection(host):
+    backend = UR5eBackend(rehearsal_config(host), PStopLimits())
+    started = time.monotonic()
+    with pytest.raises(ConnectionLostError, match="cannot set up the UR5e"):
+        backend.connect()
+    assert time.monotonic() - started < 10.0
+    backend.disconnect()  # nothing left open; safe again
