@@ -59,10 +59,11 @@ def test_a_search_records_every_trial_and_resumes_without_repeating(tmp_path):
 
 def test_pstop_rate_over_the_bound_is_infeasible_and_the_best_is_feasible(tmp_path):
     result = _search(tmp_path, budget=6)
-    for r in result.rows:
-        assert r["feasible"] == (r["pstop_rate"] <= 0.25)
-        assert r["feasible"] == (r["twist_amplitude_rad"] <= 0.4)
-    assert any(not r["feasible"] for r in result.rows)  # the twist range reaches pi/3
+    assert all(r["feasible"] == (r["pstop_rate"] <= 0.25) for r in result.rows)
+    infeasible = [r for r in result.rows if not r["feasible"]]
+    # Only a roll beyond 0.4 rad P-stops, which takes a twist amplitude near or above it (the
+    # rotational admittance passes at most about the planned amplitude).
+    assert infeasible and all(r["twist_amplitude_rad"] > 0.35 for r in infeasible)
     feasible = [r for r in result.rows if r["feasible"]]
     assert result.best == max(feasible, key=lambda r: r["volume_cm3"])
     fragment = tmp_path / "study" / "primitives.yaml"
