@@ -57,7 +57,14 @@ def safe_name(text: str, limit: int = 40) -> str:
 
 
 def setup_of(condition: Condition) -> dict[str, Any]:
-    """A condition's setup (terrain, scoop, primitives, controller, limits) as plain data."""
+    """A condition's setup as plain data.
+
+    Args:
+        condition: any condition.
+
+    Returns:
+        ``{terrain, scoop, primitives, controller, limits}`` as JSON-ready dicts.
+    """
     return {k: getattr(condition, k).model_dump(mode="json") for k in SETUP_KEYS}
 
 
@@ -124,6 +131,14 @@ def condition_for_terrain(loaded: LoadedExperiment, preset: str, name: str | Non
 
     ``name`` picks a condition explicitly; otherwise the first condition on that preset; otherwise
     the first condition with its terrain replaced by the plain preset.
+
+    Args:
+        loaded: the experiment file, loaded.
+        preset: a terrain preset name.
+        name: a condition name, or None.
+
+    Returns:
+        The condition.
 
     Raises:
         TuneError: unknown condition or preset, or the named condition is on another terrain.

@@ -135,6 +135,15 @@ class GainsResult:
 def schedule(start: float, factor: float, n: int, limit: float) -> list[float]:
     """``start * factor**i`` for i < n, cut where it would pass ``limit``.
 
+    Args:
+        start: the first value.
+        factor: the ratio of successive values.
+        n: the most values.
+        limit: the largest value allowed.
+
+    Returns:
+        The schedule.
+
     Raises:
         TuneError: a start that is not positive or a factor that is not > 1.
     """
@@ -158,6 +167,16 @@ def pick_terrain(
     loaded: LoadedExperiment, settings: GainSettings, out_dir: Path, runner: TrialRunner
 ) -> tuple[Condition, list[dict[str, Any]]]:
     """The condition on the hardest terrain, and the pilot's figures per terrain.
+
+    Args:
+        loaded: the experiment file, loaded.
+        settings: ``terrain`` (skips the pilot) and ``pilot_scoops``.
+        out_dir: the tuning folder; the pilot's run folder is ``out_dir/pilot``.
+        runner: runs the pilot.
+
+    Returns:
+        (the first condition on the chosen terrain, one dict per terrain: P-stop rate, mean depth
+        fraction, grain size x friction; empty without a pilot).
 
     Raises:
         TuneError: ``settings.terrain`` is not a terrain of the config.
@@ -421,7 +440,15 @@ def tune_gains(
 
 
 def failure_message(result: GainsResult, settings: GainSettings) -> str:
-    """Why the tuner found no gains, for the CLI (exit code 1)."""
+    """Why the tuner found no gains, for the CLI (exit code 1).
+
+    Args:
+        result: a result without a fragment.
+        settings: the criteria, quoted in the message.
+
+    Returns:
+        One sentence with what to change.
+    """
     if result.stiffness is None:
         return (
             f"no stiffness up to {result.trials[-1].k_lin:.4g} N/m reached "

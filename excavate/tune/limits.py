@@ -152,7 +152,15 @@ def raic_section(f_max_n: float, t_max_nm: float) -> dict[str, Any]:
 
 
 def limits_fragment(f_max_n: float, t_max_nm: float) -> dict[str, Any]:
-    """The fragment: RAIC's section plus the P-stop ``limits:`` the simulator emulates."""
+    """The fragment: RAIC's section plus the P-stop ``limits:`` the simulator emulates.
+
+    Args:
+        f_max_n: P-stop force, N.
+        t_max_nm: P-stop torque, Nm.
+
+    Returns:
+        ``{"controller": {...}, "limits": {...}}``.
+    """
     return {
         "controller": raic_section(f_max_n, t_max_nm),
         "limits": {"force_n": round_sig(f_max_n, 6), "torque_nm": round_sig(t_max_nm, 6)},
@@ -160,7 +168,15 @@ def limits_fragment(f_max_n: float, t_max_nm: float) -> dict[str, Any]:
 
 
 def limits_table(section: dict[str, Any], source: str) -> Table:
-    """The derived values with the rule each one follows."""
+    """The derived values with the rule each one follows.
+
+    Args:
+        section: the ``controller:`` section from :func:`raic_section`.
+        source: where F_max and T_max came from (for the title).
+
+    Returns:
+        The table.
+    """
     table = Table(
         title=f"RAIC from F_max = {section['f_max_n']:g} N, T_max = {section['t_max_nm']:g} Nm ({source})"
     )

@@ -377,6 +377,12 @@ def _write_csv(path: Path, rows: list[dict[str, Any]], space: list[Dimension]) -
 def parse_space(items: list[str]) -> dict[str, tuple[float, float]]:
     """``--space NAME=LOW:HIGH`` options as ranges.
 
+    Args:
+        items: the option values.
+
+    Returns:
+        Ranges by field name (checked against the fields by :func:`search_space`).
+
     Raises:
         TuneError: a malformed item.
     """
