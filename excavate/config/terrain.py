@@ -10,7 +10,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 #: Where the shipped presets live (repository ``configs/terrains``).
 PRESET_DIR = Path(__file__).resolve().parents[2] / "configs" / "terrains"
@@ -23,8 +23,9 @@ class _Strict(BaseModel):
 class ParticleSpec(_Strict):
     """Shape, size distribution and contact properties of the bed's grains."""
 
-    shape: Literal["sphere", "hull", "plate", "stick", "clump"] = Field(
-        description="sphere: rounded grains; hull: angular convex polyhedra; plate: thin flat "
+    shape: Literal["sphere", "block", "hull", "plate", "stick", "clump"] = Field(
+        description="sphere: rounded grains; block: angular cuboids of random proportions; hull: "
+        "angular convex polyhedra (about 3x slower than blocks in PyBullet); plate: thin flat "
         "plates; stick: elongated irregular pieces; clump: rigid clumps of spheres."
     )
     size_min_m: float = Field(gt=0.0, le=0.2, description="Smallest grain's largest dimension.")
@@ -36,7 +37,25 @@ class ParticleSpec(_Strict):
     friction: float = Field(ge=0.0, le=5.0, description="Coulomb friction coefficient.")
     rolling_friction: float = Field(0.0, ge=0.0, le=1.0, description="Rolling resistance (m).")
     spinning_friction: float = Field(0.0, ge=0.0, le=1.0, description="Spinning resistance (m).")
-    restitution: float = Field(0.1, ge=0.0, le=1.0)
+    restitution: float = Field(0.1, ge=0.0, le=1.0, description="Grain-grain restitution.")
+    tool_friction: float = Field(
+        0.45, ge=0.0, le=5.0, description="Coulomb friction between a grain and the steel scoop."
+    )
+    wall_friction: float = Field(
+        0.5, ge=0.0, le=5.0, description="Coulomb friction between a grain and the box or an obstacle."
+    )
+    size_classes: int = Field(
+        4, ge=1, le=12, description="Discrete sizes the size range is sampled at (one shape each)."
+    )
+    shape_variants: int = Field(
+        3, ge=1, le=12, description="Random shapes per size class (hulls, plates, sticks, clumps)."
+    )
+
+    @model_validator(mode="after")
+    def _size_range_ordered(self) -> ParticleSpec:
+        if self.size_min_m > self.size_max_m:
+            raise ValueError(f"size_min_m={self.size_min_m} exceeds size_max_m={self.size_max_m}")
+        return self
 
 
 class SlopeObstacle(_Strict):
@@ -64,7 +83,17 @@ class BedSpec(_Strict):
 
     fill_height_m: float = Field(0.12, gt=0.0, le=0.2, description="Settled surface height above the box floor.")
     compaction_passes: int = Field(0, ge=0, le=10, description="Tamping passes after settling.")
-    cohesion_n: float = Field(0.0, ge=0.0, le=50.0, description="Pairwise cohesive pull (soil).")
+    cohesion_n: float = Field(
+        0.0,
+        ge=0.0,
+        le=50.0,
+        description="Pairwise cohesive pull (soil). The PyBullet backend has no cohesion model and "
+        "refuses a value > 0 (docs/simulator.md); soil strength comes from friction and rolling "
+        "resistance instead.",
+    )
+    compaction_pressure_pa: float = Field(
+        1500.0, ge=0.0, le=50000.0, description="Pressure of the tamping plate per compaction pass."
+    )
     obstacles: list[Obstacle] = Field(default_factory=list, max_length=8)
 
 

@@ -1,0 +1,17 @@
+name: gravel
+description: Angular crushed gravel, 2-5 cm, as cuboids of random proportions at true size.
+particle:
+  shape: block
+  size_min_m: 0.02
+  size_max_m: 0.05
+  density_kg_m3: 2650      # granite / limestone aggregate (docs/terrains.md)
+  friction: 0.70           # angular rock on rock (friction angle ~35 deg)
+  rolling_friction: 0.0    # Bullet's rolling friction triples the step cost (docs/simulator.md)
+  restitution: 0.3
+  tool_friction: 0.50      # rock on steel
+  wall_friction: 0.55      # rock on plywood
+  size_classes: 4
+  shape_variants: 3
+bed:
+  fill_height_m: 0.14
+coarse_graining: ""

@@ -1,0 +1,20 @@
+name: slate
+description: Flat slate chips, 2-5 cm across, as thin boxes at true size.
+particle:
+  shape: plate
+  size_min_m: 0.02
+  size_max_m: 0.05
+  aspect_ratio: 0.25       # thickness / length (thicker than real chips, see coarse_graining)
+  density_kg_m3: 2750      # slate (docs/terrains.md)
+  friction: 0.55           # slate on slate along cleavage faces
+  rolling_friction: 0.0    # Bullet's rolling friction triples the step cost (docs/simulator.md)
+  restitution: 0.25
+  tool_friction: 0.45
+  wall_friction: 0.5
+  size_classes: 4
+  shape_variants: 3
+bed:
+  fill_height_m: 0.14
+coarse_graining: >-
+  Chips are 0.25 of their length thick (real slate chips are ~0.1-0.2): thinner plates would need
+  twice the grains and a smaller time step to avoid tunnelling.

@@ -1,0 +1,370 @@
+"""``SimBackend``: the UR5e with its scoop in a PyBullet particle bed (``docs/simulator.md``).
+
+Every scoop starts from a fresh PyBullet world (``resetSimulation``) rebuilt in a fixed order
+(arm, box, obstacles, grains from the cached settled bed), so a scoop's result depends only on its
+``ScoopSetup``, never on what ran before in the process.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pybullet as p
+
+from excavate.backends.base import Backend, BackendError, Observation, ScoopSetup
+from excavate.backends.sim.bed import SettledBed, grain_states, load_or_pour_bed, spawn_grains
+from excavate.backends.sim.kinematics import (
+    JOINT_SPEED_LIMIT_RAD_S,
+    JOINT_TORQUE_LIMITS_NM,
+    solve_ik,
+)
+from excavate.backends.sim.scoop import ScoopGeometry, flange_to_tip
+from excavate.backends.sim.sensing import WrenchSensor, tool_wrench
+from excavate.backends.sim.ur5e_model import ARM_JOINTS, SCOOP_JOINT, SCOOP_LINK, write_urdf
+from excavate.backends.sim.volume import height_map, held_bulk_cm3, held_mask, removed_volume_cm3
+from excavate.backends.sim.world import (
+    GRAIN_GROUP,
+    ROBOT_GROUP,
+    Patch,
+    box_interior,
+    build_container,
+    build_obstacles,
+    configure_engine,
+    patch_for_region,
+)
+from excavate.config.experiment import PStopLimits
+from excavate.config.sim import CONTROL_PERIOD_S, SimBackendConfig
+from excavate.config.terrain import TerrainPreset
+
+#: IK seed for the first pose of a scoop: elbow up, wrist over the box, tool pointing down.
+HOME_Q_RAD = (2.9, -1.2, 1.8, -1.5, -1.7, 1.4)
+ESCAPE_CHECK_PERIODS = 50
+ESCAPE_MARGIN_M = 0.05
+INITIAL_IK_ITERATIONS = 200
+
+
+class SimBackend(Backend):
+    """The PyBullet particle-bed simulator behind the :class:`Backend` interface.
+
+    Args:
+        config: engine, sensing and bed settings.
+        terrain: the material (already merged with the experiment's overrides).
+        limits: the loads that trip the emulated protective stop.
+        surface_z_m: world height of the settled bed surface.
+        cache_dir: where settled beds and the generated URDF are cached (shared by workers).
+
+    Raises:
+        ValueError: the terrain asks for something the simulator cannot model (cohesion).
+    """
+
+    def __init__(
+        self,
+        config: SimBackendConfig,
+        terrain: TerrainPreset,
+        limits: PStopLimits,
+        surface_z_m: float,
+        cache_dir: Path,
+    ) -> None:
+        if terrain.bed.cohesion_n > 0:
+            raise ValueError(
+                f"terrain {terrain.name!r} sets bed.cohesion_n={terrain.bed.cohesion_n}: the PyBullet "
+                "backend has no cohesion model (docs/simulator.md); use friction and rolling_friction"
+            )
+        self.config = config
+        self.terrain = terrain
+        self.limits = limits
+        self.surface_z_m = surface_z_m
+        self.cache_dir = Path(cache_dir)
+        self.geometry = ScoopGeometry()
+        self._T_flange_tip = flange_to_tip(self.geometry)
+        self._steps_per_period = int(round(CONTROL_PERIOD_S / config.physics_step_s))
+        self._debounce_periods = int(math.ceil(config.pstop_debounce_s / CONTROL_PERIOD_S - 1e-9))
+        self._client: int | None = None
+        self._arm = -1
+        self._grains: list[int] = []
+        self._bed: SettledBed | None = None
+        self._patch: Patch | None = None
+        self._heights_before: np.ndarray | None = None
+        self._sensor = WrenchSensor(0.0, 0.0, None, CONTROL_PERIOD_S, 0)
+        self._q_cmd = np.array(HOME_Q_RAD)
+        self._t_s = 0.0
+        self._periods = 0
+        self._pstop = False
+        self._over_limit_periods = 0
+        self._obs = Observation(0.0, np.eye(4), np.zeros(6), False)
+
+    # ------------------------------------------------------------------ lifecycle
+
+    def connect(self) -> None:
+        """Open PyBullet (DIRECT, or GUI if configured) and build the arm, scoop and empty box."""
+        if self._client is not None:
+            return
+        self._client = p.connect(p.GUI if self.config.gui else p.DIRECT)
+        if self._client < 0:
+            raise BackendError("PyBullet could not open a physics server")
+        self._urdf = write_urdf(self.geometry, self.cache_dir)
+        empty = patch_for_region(
+            (0.0, 0.0, 0.0, 0.0), self.config, self.surface_z_m, self.terrain.bed.fill_height_m
+        )
+        self._build_world(
+            Patch(
+                empty.x_min, empty.x_min, empty.y_min, empty.y_min, empty.floor_z, empty.surface_z
+            ),
+            None,
+        )
+
+    def disconnect(self) -> None:
+        """Close PyBullet. Safe to call twice."""
+        if self._client is not None:
+            p.disconnect(self._client)
+            self._client = None
+
+    # ------------------------------------------------------------------ world
+
+    @property
+    def _cid(self) -> int:
+        if self._client is None:
+            raise BackendError("the simulator is not connected; call connect() first")
+        return self._client
+
+    def _build_world(self, patch: Patch, bed: SettledBed | None) -> None:
+        """A fresh world in a fixed order: arm, box, obstacles, grains."""
+        cid = self._cid
+        p.resetSimulation(physicsClientId=cid)
+        configure_engine(self.config, cid)
+        self._arm = p.loadURDF(
+            str(self._urdf),
+            useFixedBase=True,
+            flags=p.URDF_USE_INERTIA_FROM_FILE,
+            physicsClientId=cid,
+        )
+        p.enableJointForceTorqueSensor(self._arm, SCOOP_JOINT, True, physicsClientId=cid)
+        for link in range(-1, p.getNumJoints(self._arm, physicsClientId=cid)):
+            p.setCollisionFilterGroupMask(self._arm, link, ROBOT_GROUP, -1, physicsClientId=cid)
+        tool_friction = self.terrain.particle.tool_friction / math.sqrt(
+            max(self.terrain.particle.friction, 1e-6)
+        )
+        p.changeDynamics(self._arm, SCOOP_LINK, lateralFriction=tool_friction, physicsClientId=cid)
+        wall_friction = self.terrain.particle.wall_friction / math.sqrt(
+            max(self.terrain.particle.friction, 1e-6)
+        )
+        for body in build_container(patch, self.config, None, cid) + build_obstacles(
+            self.terrain, cid
+        ):
+            p.changeDynamics(body, -1, lateralFriction=wall_friction, physicsClientId=cid)
+        self._grains = []
+        if bed is not None:
+            self._grains = spawn_grains(
+                bed.shapes, bed.shape_index, bed.positions, bed.orientations, self.terrain, cid
+            )
+        self._patch, self._bed = patch, bed
+
+    def _set_joint_targets(self, q: np.ndarray, qdot: np.ndarray) -> None:
+        for j in ARM_JOINTS:
+            p.setJointMotorControl2(
+                self._arm,
+                j,
+                p.POSITION_CONTROL,
+                targetPosition=float(q[j]),
+                targetVelocity=float(qdot[j]),
+                force=JOINT_TORQUE_LIMITS_NM[j],
+                maxVelocity=JOINT_SPEED_LIMIT_RAD_S,
+                positionGain=self.config.joint_position_gain,
+                velocityGain=self.config.joint_velocity_gain,
+                physicsClientId=self._cid,
+            )
+
+    def _actual_q(self) -> np.ndarray:
+        return np.array(
+            [s[0] for s in p.getJointStates(self._arm, ARM_JOINTS, physicsClientId=self._cid)]
+        )
+
+    def _tip_state(self) -> tuple[np.ndarray, np.ndarray]:
+        """The measured tip pose (4x4) and the scoop's centre of mass (3,)."""
+        state = p.getLinkState(
+            self._arm, SCOOP_LINK, computeForwardKinematics=True, physicsClientId=self._cid
+        )
+        T = np.eye(4)
+        T[:3, :3] = np.array(p.getMatrixFromQuaternion(state[5])).reshape(3, 3)
+        T[:3, 3] = state[4]
+        return T, np.array(state[0])
+
+    def _tip_pose(self) -> np.ndarray:
+        return self._tip_state()[0]
+
+    def _raw_wrench(self, T: np.ndarray, com: np.ndarray) -> np.ndarray:
+        return tool_wrench(
+            self._cid, self._arm, SCOOP_JOINT, self.geometry.mass_kg, T[:3, :3], T[:3, 3], com
+        )
+
+    def _hold_here(self) -> None:
+        self._q_cmd = self._actual_q()
+        self._set_joint_targets(self._q_cmd, np.zeros(6))
+
+    # ------------------------------------------------------------------ stepping
+
+    def _advance(self, check_pstop: bool) -> None:
+        """One control period of physics, then the reading, the P-stop check and divergence checks."""
+        cid = self._cid
+        for _ in range(self._steps_per_period):
+            p.stepSimulation(physicsClientId=cid)
+        self._t_s += CONTROL_PERIOD_S
+        self._periods += 1
+        T, com = self._tip_state()
+        raw = self._raw_wrench(T, com)
+        if not (np.all(np.isfinite(T)) and np.all(np.isfinite(raw))):
+            raise BackendError(
+                f"the simulation diverged at t={self._t_s:.3f} s (non-finite tip pose or wrench)"
+            )
+        if check_pstop and not self._pstop:
+            over = (
+                np.linalg.norm(raw[:3]) > self.limits.force_n
+                or np.linalg.norm(raw[3:]) > self.limits.torque_nm
+            )
+            self._over_limit_periods = self._over_limit_periods + 1 if over else 0
+            if self._over_limit_periods > self._debounce_periods:
+                self._pstop = True
+                self._hold_here()
+        if self._periods % ESCAPE_CHECK_PERIODS == 0:
+            self._check_grains()
+        self._obs = Observation(self._t_s, T, self._sensor.read(raw), self._pstop)
+
+    def _check_grains(self) -> None:
+        """Raise if a grain left the box or a position is not finite (a diverging simulation)."""
+        if not self._grains or self._patch is None:
+            return
+        positions, _ = grain_states(self._grains, self._cid)
+        x0, x1, y0, y1 = box_interior(self.config)
+        m = ESCAPE_MARGIN_M
+        outside = (
+            ~np.all(np.isfinite(positions), axis=1)
+            | (positions[:, 0] < x0 - m)
+            | (positions[:, 0] > x1 + m)
+            | (positions[:, 1] < y0 - m)
+            | (positions[:, 1] > y1 + m)
+            | (positions[:, 2] < self._patch.floor_z - m)
+            | (positions[:, 2] > self._patch.surface_z + 1.0)
+        )
+        if outside.any():
+            i = int(np.flatnonzero(outside)[0])
+            raise BackendError(
+                f"the simulation diverged at t={self._t_s:.3f} s: {int(outside.sum())} grain(s) left the box "
+                f"(e.g. grain {i} at {np.round(positions[i], 3).tolist()})"
+            )
+
+    # ------------------------------------------------------------------ Backend interface
+
+    def prepare_scoop(self, setup: ScoopSetup) -> Observation:
+        """Rebuild the world from the cached bed of variant ``trial % bed_variants``, place the tip at
+        the start pose (joint states set from IK, no motion through the bed), hold briefly.
+
+        Args:
+            setup: the scoop's start pose, seed, trial and planned region.
+
+        Returns:
+            The first observation (t_s = 0).
+        """
+        cid = self._cid
+        patch = patch_for_region(
+            setup.region_xy_m, self.config, self.surface_z_m, self.terrain.bed.fill_height_m
+        )
+        variant = setup.trial % self.config.bed_variants
+        bed = load_or_pour_bed(self.terrain, variant, patch, self.config, self.cache_dir)
+        self._build_world(patch, bed)
+        q = solve_ik(
+            setup.start_pose,
+            np.array(HOME_Q_RAD),
+            self._T_flange_tip,
+            max_iterations=INITIAL_IK_ITERATIONS,
+        )
+        for j in ARM_JOINTS:
+            p.resetJointState(self._arm, j, float(q[j]), 0.0, physicsClientId=cid)
+        self._q_cmd = q
+        self._set_joint_targets(q, np.zeros(6))
+        self._heights_before = height_map(cid, patch, self.config.heightmap_cell_m)
+        self._sensor = WrenchSensor(
+            self.config.wrench_noise_force_n,
+            self.config.wrench_noise_torque_nm,
+            self.config.wrench_filter_cutoff_hz,
+            CONTROL_PERIOD_S,
+            setup.seed,
+        )
+        self._pstop, self._over_limit_periods, self._periods, self._t_s = False, 0, 0, 0.0
+        for _ in range(int(round(self.config.prepare_hold_s / CONTROL_PERIOD_S))):
+            self._advance(check_pstop=False)
+        T = self._tip_pose()
+        self._t_s, self._periods = 0.0, 0
+        self._obs = Observation(0.0, T, self._obs.wrench, False)
+        return self._obs
+
+    def read(self) -> Observation:
+        """The latest observation (simulated time, FK tip pose, wrench, P-stop flag)."""
+        return self._obs
+
+    def command(self, pose: np.ndarray) -> None:
+        """Track one tip pose for one control period (ignored, arm held, during a P-stop).
+
+        Args:
+            pose: 4x4 tip target (world).
+
+        Raises:
+            UnreachablePoseError: no IK solution within the joint limits.
+            BackendError: the simulation diverged.
+        """
+        if not self._pstop:
+            q = solve_ik(pose, self._q_cmd, self._T_flange_tip)
+            self._set_joint_targets(q, (q - self._q_cmd) / CONTROL_PERIOD_S)
+            self._q_cmd = q
+        self._advance(check_pstop=True)
+
+    def halt(self) -> None:
+        """Hold the joints where they are now."""
+        self._hold_here()
+
+    def withdraw(self, lift_m: float) -> None:
+        """Clear the P-stop (as an operator would) and raise the tip vertically by ``lift_m`` at
+        ``withdraw_speed_m_s`` keeping its orientation, then hold for ``withdraw_settle_s``.
+
+        The P-stop emulation is off during the withdrawal (the operator jogs the arm out).
+
+        Args:
+            lift_m: vertical lift of the tip.
+        """
+        self._pstop, self._over_limit_periods = False, 0
+        self._hold_here()
+        start = self._tip_pose()
+        periods = max(1, int(math.ceil(lift_m / self.config.withdraw_speed_m_s / CONTROL_PERIOD_S)))
+        for k in range(1, periods + 1):
+            target = start.copy()
+            target[2, 3] += lift_m * k / periods
+            q = solve_ik(target, self._q_cmd, self._T_flange_tip)
+            self._set_joint_targets(q, (q - self._q_cmd) / CONTROL_PERIOD_S)
+            self._q_cmd = q
+            self._advance(check_pstop=False)
+        self._set_joint_targets(self._q_cmd, np.zeros(6))
+        for _ in range(int(round(self.config.withdraw_settle_s / CONTROL_PERIOD_S))):
+            self._advance(check_pstop=False)
+
+    def measure_volume(self) -> dict[str, float | None]:
+        """``held_bulk``: bulk cm^3 held in the bowl; ``heightmap``: cm^3 removed from the bed as an
+        overhead camera sees it (robot, scoop and the grains it holds are invisible to the rays)."""
+        if self._bed is None or self._patch is None or self._heights_before is None:
+            raise BackendError("measure_volume() needs a prepared scoop")
+        cid = self._cid
+        positions, _ = grain_states(self._grains, cid)
+        held = held_mask(
+            positions, self._tip_pose(), self.geometry, self.terrain.particle.size_max_m / 2
+        )
+        held_ids = np.array(self._grains)[held].tolist()
+        for body in held_ids:  # the camera sees the bed, not the scoop's contents
+            p.setCollisionFilterGroupMask(body, -1, ROBOT_GROUP, -1, physicsClientId=cid)
+        after = height_map(cid, self._patch, self.config.heightmap_cell_m)
+        for body in held_ids:
+            p.setCollisionFilterGroupMask(body, -1, GRAIN_GROUP, -1, physicsClientId=cid)
+        removed = removed_volume_cm3(self._heights_before, after, self.config.heightmap_cell_m)
+        return {
+            "held_bulk": held_bulk_cm3(held, self._bed.volumes_m3, self._bed.packing_fraction),
+            "heightmap": removed,
+        }
