@@ -78,6 +78,16 @@ def pilot_table(rows: list[dict[str, Any]]) -> Table:
     return table
 
 
+#: Column labels of the searched fields (the paper's symbols).
+_SHORT = {
+    "swivel_amplitude_rad": "A_sw (rad)",
+    "swivel_frequency_hz": "f_sw (Hz)",
+    "twist_amplitude_rad": "A_tw (rad)",
+    "twist_frequency_hz": "f_tw (Hz)",
+    "dive_curve": "s",
+}
+
+
 def search_table(
     rows: list[dict[str, Any]], best: dict[str, Any] | None, names: list[str], limit: int = 15
 ) -> Table:
@@ -94,14 +104,17 @@ def search_table(
     """
     shown = sorted(rows, key=lambda r: -r["volume_cm3"])[:limit]
     more = f" ({len(rows) - limit} more in trials.csv)" if len(rows) > limit else ""
-    table = Table(title=f"tune primitives: {len(rows)} trials{more}")
-    headers = ["trial", *(n.replace("_rad", " (rad)").replace("_hz", " (Hz)") for n in names)]
-    for col in (*headers, "volume (cm³)", "P-stop rate", "scoops", "feasible"):
+    table = Table(
+        title=f"tune primitives: {len(rows)} trials{more} (ok: within the P-stop bound)",
+        collapse_padding=True,
+    )
+    headers = ["trial", *(_SHORT.get(n, n) for n in names)]
+    for col in (*headers, "vol (cm³)", "P-stop", "scoops", "ok"):
         table.add_column(col, justify="right")
     for r in shown:
         table.add_row(
             str(r["number"]),
-            *(f"{r[n]:.4g}" for n in names),
+            *(f"{r[n]:.3g}" for n in names),
             f"{r['volume_cm3']:.1f}",
             f"{100 * r['pstop_rate']:.0f}%",
             str(r["scoops"]) + (f" (+{r['failed']} failed)" if r["failed"] else ""),
