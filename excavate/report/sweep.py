@@ -10,7 +10,7 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
-from excavate.config.angles import parse_angle_expression
+from excavate.config.types import parse_angle_expression
 from excavate.report.collect import Collection, Scoop
 from excavate.report.stats import Interval, bootstrap_ci, mean_std
 

@@ -14,7 +14,7 @@ from matplotlib.collections import LineCollection
 from matplotlib.figure import Figure
 from matplotlib.patches import Polygon
 
-from excavate.config.angles import parse_angle_expression
+from excavate.config.types import parse_angle_expression
 from excavate.geometry import pose_from_xyz_rotvec
 from excavate.report.collect import Collection, Scoop
 from excavate.report.figures.common import (
