@@ -16,48 +16,97 @@ class SimBackendConfig(BaseModel):
 
     type: Literal["sim"] = "sim"
     physics_step_s: float = Field(
-        0.002, gt=0.0, le=0.002, description="Physics time step; the 2 ms control period must be a whole multiple of it."
+        0.002,
+        gt=0.0,
+        le=0.002,
+        description="Physics time step; the 2 ms control period must be a whole multiple of it.",
     )
     gui: bool = Field(False, description="Open the PyBullet viewer (never in tests).")
     bed_variants: int = Field(
-        4, ge=1, le=64, description="Distinct settled beds per terrain (poured from the seed, cached); trial i uses bed i mod n."
+        4,
+        ge=1,
+        le=64,
+        description="Distinct settled beds per terrain (poured from the seed, cached); trial i uses bed i mod n.",
     )
-    box_center_xy_m: tuple[float, float] = Field((0.55, 0.0), description="Centre of the 0.9 x 0.6 m box in the world.")
-    wrench_noise_force_n: float = Field(0.0, ge=0.0, le=20.0, description="Std of white noise on the force reading.")
-    wrench_noise_torque_nm: float = Field(0.0, ge=0.0, le=5.0, description="Std of white noise on the torque reading.")
+    box_center_xy_m: tuple[float, float] = Field(
+        (0.55, 0.0), description="Centre of the 0.9 x 0.6 m box in the world."
+    )
+    wrench_noise_force_n: float = Field(
+        0.0, ge=0.0, le=20.0, description="Std of white noise on the force reading."
+    )
+    wrench_noise_torque_nm: float = Field(
+        0.0, ge=0.0, le=5.0, description="Std of white noise on the torque reading."
+    )
     wrench_filter_cutoff_hz: float | None = Field(
-        None, gt=0.0, le=250.0, description="First-order low-pass on the F/T reading; null = unfiltered."
+        None,
+        gt=0.0,
+        le=250.0,
+        description="First-order low-pass on the F/T reading; null = unfiltered.",
     )
-    solver_iterations: int = Field(20, ge=1, le=200, description="Constraint solver iterations per step.")
+    solver_iterations: int = Field(
+        20, ge=1, le=200, description="Constraint solver iterations per step."
+    )
     contact_breaking_threshold_m: float = Field(
         0.002, gt=0.0, le=0.02, description="Distance at which Bullet drops a contact point."
     )
     joint_position_gain: float = Field(
-        0.3, gt=0.0, le=1.0, description="Position gain of the joint servo (fraction of the error per step)."
+        0.3,
+        gt=0.0,
+        le=1.0,
+        description="Position gain of the joint servo (fraction of the error per step).",
     )
-    joint_velocity_gain: float = Field(1.0, ge=0.0, le=2.0, description="Velocity gain of the joint servo.")
+    joint_velocity_gain: float = Field(
+        1.0, ge=0.0, le=2.0, description="Velocity gain of the joint servo."
+    )
     pstop_debounce_s: float = Field(
-        0.01, ge=0.0, le=0.2, description="The load must exceed a P-stop limit this long before the stop trips."
+        0.01,
+        ge=0.0,
+        le=0.2,
+        description="The load must exceed a P-stop limit this long before the stop trips.",
+    )
+    approach_height_m: float = Field(
+        0.03,
+        ge=0.0,
+        le=0.2,
+        description="The tip is placed this far above the start pose and lowered onto it.",
+    )
+    approach_speed_m_s: float = Field(
+        0.1, gt=0.0, le=0.5, description="Speed of that final descent."
     )
     prepare_hold_s: float = Field(
-        0.05, ge=0.0, le=1.0, description="Physics time with the arm held at the start pose before a scoop."
+        0.1,
+        ge=0.0,
+        le=1.0,
+        description="Physics time with the arm held at the start pose before a scoop.",
     )
-    withdraw_speed_m_s: float = Field(0.05, gt=0.0, le=0.25, description="Vertical speed of the withdrawal.")
+    withdraw_speed_m_s: float = Field(
+        0.05, gt=0.0, le=0.25, description="Vertical speed of the withdrawal."
+    )
     withdraw_settle_s: float = Field(0.3, ge=0.0, le=5.0, description="Hold after the withdrawal.")
     bed_margin_m: float = Field(
-        0.06, ge=0.02, le=0.5, description="Simulated bed beyond the planned tip path on every side."
+        0.06,
+        ge=0.02,
+        le=0.5,
+        description="Simulated bed beyond the planned tip path on every side.",
     )
     bed_grid_m: float = Field(
-        0.02, gt=0.0, le=0.2, description="The simulated patch is rounded outwards to this grid (shares cached beds)."
+        0.02,
+        gt=0.0,
+        le=0.2,
+        description="The simulated patch is rounded outwards to this grid (shares cached beds).",
     )
     max_bed_particles: int = Field(
         4000, ge=10, le=50000, description="Refuse to pour a bed that needs more grains than this."
     )
-    settle_max_s: float = Field(4.0, gt=0.0, le=30.0, description="Longest settling time when pouring a bed.")
+    settle_max_s: float = Field(
+        4.0, gt=0.0, le=30.0, description="Longest settling time when pouring a bed."
+    )
     settle_speed_m_s: float = Field(
         0.01, gt=0.0, le=1.0, description="A bed has settled when no grain moves faster than this."
     )
-    heightmap_cell_m: float = Field(0.005, ge=0.001, le=0.05, description="Grid of the overhead height map.")
+    heightmap_cell_m: float = Field(
+        0.005, ge=0.001, le=0.05, description="Grid of the overhead height map."
+    )
 
     @model_validator(mode="after")
     def _whole_steps_per_period(self) -> SimBackendConfig:

@@ -42,7 +42,10 @@ class ParticleSpec(_Strict):
         0.45, ge=0.0, le=5.0, description="Coulomb friction between a grain and the steel scoop."
     )
     wall_friction: float = Field(
-        0.5, ge=0.0, le=5.0, description="Coulomb friction between a grain and the box or an obstacle."
+        0.5,
+        ge=0.0,
+        le=5.0,
+        description="Coulomb friction between a grain and the box or an obstacle.",
     )
     size_classes: int = Field(
         4, ge=1, le=12, description="Discrete sizes the size range is sampled at (one shape each)."
@@ -81,7 +84,9 @@ Obstacle = Annotated[SlopeObstacle | RockObstacle, Field(discriminator="type")]
 class BedSpec(_Strict):
     """How the bed is built in the 0.9 x 0.6 x 0.2 m box."""
 
-    fill_height_m: float = Field(0.12, gt=0.0, le=0.2, description="Settled surface height above the box floor.")
+    fill_height_m: float = Field(
+        0.12, gt=0.0, le=0.2, description="Settled surface height above the box floor."
+    )
     compaction_passes: int = Field(0, ge=0, le=10, description="Tamping passes after settling.")
     cohesion_n: float = Field(
         0.0,
@@ -104,7 +109,9 @@ class TerrainPreset(_Strict):
     description: str = ""
     particle: ParticleSpec
     bed: BedSpec = Field(default_factory=BedSpec)
-    coarse_graining: str = Field("", description="Why grains are larger than the real material, if they are.")
+    coarse_graining: str = Field(
+        "", description="Why grains are larger than the real material, if they are."
+    )
 
 
 def preset_names() -> list[str]:

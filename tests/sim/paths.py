@@ -55,7 +55,9 @@ def pds_path(
             yield pose_from_xyz_rpy(a + u * (b - a), 0.0, pitch_a + u * (pitch_b - pitch_a), 0.0)
 
 
-def pds_region(start_xy: tuple[float, float], depth_m: float = 0.07, drag_m: float = 0.25) -> tuple[float, float, float, float]:
+def pds_region(
+    start_xy: tuple[float, float], depth_m: float = 0.07, drag_m: float = 0.25
+) -> tuple[float, float, float, float]:
     """(x_min, x_max, y_min, y_max) of :func:`pds_path`'s tip positions."""
     x0, y0 = start_xy
     return (x0, x0 + depth_m / math.tan(ATTACK_PITCH_RAD) + drag_m, y0, y0)

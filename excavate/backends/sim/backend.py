@@ -256,9 +256,23 @@ class SimBackend(Backend):
 
     # ------------------------------------------------------------------ Backend interface
 
+    def _move_vertically(self, dz_m: float, speed_m_s: float) -> None:
+        """Move the tip straight up (or down) by ``dz_m`` keeping its orientation, without P-stop checks."""
+        start = self._tip_pose()
+        periods = max(1, int(math.ceil(abs(dz_m) / speed_m_s / CONTROL_PERIOD_S)))
+        for k in range(1, periods + 1):
+            target = start.copy()
+            target[2, 3] += dz_m * k / periods
+            q = solve_ik(target, self._q_cmd, self._T_flange_tip)
+            self._set_joint_targets(q, (q - self._q_cmd) / CONTROL_PERIOD_S)
+            self._q_cmd = q
+            self._advance(check_pstop=False)
+        self._set_joint_targets(self._q_cmd, np.zeros(6))
+
     def prepare_scoop(self, setup: ScoopSetup) -> Observation:
-        """Rebuild the world from the cached bed of variant ``trial % bed_variants``, place the tip at
-        the start pose (joint states set from IK, no motion through the bed), hold briefly.
+        """Rebuild the world from the cached bed of variant ``trial % bed_variants``, place the tip
+        ``approach_height_m`` above the start pose (joint states set from IK), lower it onto the
+        start pose, hold briefly.
 
         Args:
             setup: the scoop's start pose, seed, trial and planned region.
@@ -273,11 +287,10 @@ class SimBackend(Backend):
         variant = setup.trial % self.config.bed_variants
         bed = load_or_pour_bed(self.terrain, variant, patch, self.config, self.cache_dir)
         self._build_world(patch, bed)
+        approach = setup.start_pose.copy()
+        approach[2, 3] += self.config.approach_height_m
         q = solve_ik(
-            setup.start_pose,
-            np.array(HOME_Q_RAD),
-            self._T_flange_tip,
-            max_iterations=INITIAL_IK_ITERATIONS,
+            approach, np.array(HOME_Q_RAD), self._T_flange_tip, max_iterations=INITIAL_IK_ITERATIONS
         )
         for j in ARM_JOINTS:
             p.resetJointState(self._arm, j, float(q[j]), 0.0, physicsClientId=cid)
@@ -292,6 +305,7 @@ class SimBackend(Backend):
             setup.seed,
         )
         self._pstop, self._over_limit_periods, self._periods, self._t_s = False, 0, 0, 0.0
+        self._move_vertically(-self.config.approach_height_m, self.config.approach_speed_m_s)
         for _ in range(int(round(self.config.prepare_hold_s / CONTROL_PERIOD_S))):
             self._advance(check_pstop=False)
         T = self._tip_pose()
@@ -334,16 +348,7 @@ class SimBackend(Backend):
         """
         self._pstop, self._over_limit_periods = False, 0
         self._hold_here()
-        start = self._tip_pose()
-        periods = max(1, int(math.ceil(lift_m / self.config.withdraw_speed_m_s / CONTROL_PERIOD_S)))
-        for k in range(1, periods + 1):
-            target = start.copy()
-            target[2, 3] += lift_m * k / periods
-            q = solve_ik(target, self._q_cmd, self._T_flange_tip)
-            self._set_joint_targets(q, (q - self._q_cmd) / CONTROL_PERIOD_S)
-            self._q_cmd = q
-            self._advance(check_pstop=False)
-        self._set_joint_targets(self._q_cmd, np.zeros(6))
+        self._move_vertically(lift_m, self.config.withdraw_speed_m_s)
         for _ in range(int(round(self.config.withdraw_settle_s / CONTROL_PERIOD_S))):
             self._advance(check_pstop=False)
 
