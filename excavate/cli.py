@@ -29,7 +29,7 @@ tune_app = typer.Typer(
 app.add_typer(tune_app, name="tune")
 
 console = Console()
-err_console = Console(stderr=True)
+err_console = Console(stderr=True, soft_wrap=True)  # messages stay whole lines, for logs and tests
 
 EXIT_BAD_INPUT = 2
 EXIT_NOT_AVAILABLE = 3

@@ -15,9 +15,11 @@ import json
 import multiprocessing as mp
 import os
 import platform
+import shutil
 import socket
 import subprocess
 import sys
+import tempfile
 import time
 import traceback
 from collections.abc import Callable, Iterator
@@ -476,28 +478,35 @@ class RunFolder:
 
     def create(self, loaded: LoadedExperiment, argv: list[str]) -> None:
         """Make a new folder with the resolved config and metadata; never overwrite one."""
-        if self.path.exists() and (not self.path.is_dir() or any(self.path.iterdir())):
-            kind = "a file" if not self.path.is_dir() else "a run folder that is not empty"
+        if self.path.exists() and not self.path.is_dir():
+            raise RunError(f"{self.path} is a file, not a run folder; choose another --out")
+        if self.path.is_dir() and any(self.path.iterdir()):
             raise RunError(
-                f"{self.path} is {kind}; use --resume {self.path} to continue it, or choose another --out"
+                f"{self.path} is a run folder that is not empty; use --resume {self.path} to continue it, "
+                "or choose another --out"
             )
+        # Built in a hidden sibling and renamed into place: the run folder exists only whole.
         try:
-            (self.path / "terrains").mkdir(parents=True, exist_ok=True)
-            (self.path / "scoops").mkdir(exist_ok=True)
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            staging = Path(
+                tempfile.mkdtemp(prefix=f".{self.path.name}.creating-", dir=self.path.parent)
+            )
+            (staging / "terrains").mkdir()
+            (staging / "scoops").mkdir()
         except OSError as exc:
             raise RunError(f"cannot create the run folder {self.path}: {exc.strerror}") from None
         experiment = loaded.experiment
         atomic_write_text(
-            self.path / "config.yaml",
+            staging / "config.yaml",
             yaml.safe_dump(experiment.model_dump(mode="json"), sort_keys=False),
         )
         for name, terrain in loaded.terrains.items():
             atomic_write_text(
-                self.path / "terrains" / f"{name}.yaml",
+                staging / "terrains" / f"{name}.yaml",
                 yaml.safe_dump(terrain.model_dump(mode="json"), sort_keys=False),
             )
         write_json(
-            self.meta_path,
+            staging / "meta.json",
             {
                 "name": experiment.name,
                 "seed": experiment.seed,
@@ -521,6 +530,13 @@ class RunFolder:
                 "resumes": [],
             },
         )
+        try:
+            if self.path.is_dir():
+                self.path.rmdir()  # the empty folder the user named
+            os.replace(staging, self.path)
+        except OSError as exc:
+            shutil.rmtree(staging, ignore_errors=True)
+            raise RunError(f"cannot create the run folder {self.path}: {exc.strerror}") from None
 
     def check_resume(self, loaded: LoadedExperiment, force: bool) -> None:
         """Refuse to resume with a different config or code unless ``force`` (recorded)."""
@@ -536,6 +552,8 @@ class RunFolder:
         now_commit = code_version().get("git_commit")
         if saved_commit and now_commit and saved_commit != now_commit:
             problems.append(f"the code differs (run: {saved_commit[:10]}, now: {now_commit[:10]})")
+        for stale in self.path.glob("**/.*.tmp"):  # partial writes of a killed run
+            stale.unlink(missing_ok=True)
         if problems and not force:
             raise RunError(
                 "cannot resume: "

@@ -7,13 +7,14 @@ from pathlib import Path
 
 from excavate.backends.base import Backend
 from excavate.config.experiment import PStopLimits
+from excavate.config.kinematic import KinematicBackendConfig
 from excavate.config.sim import SimBackendConfig
 from excavate.config.terrain import TerrainPreset
 from excavate.config.ur5e import UR5eBackendConfig
 
 
 def make_backend(
-    config: SimBackendConfig | UR5eBackendConfig,
+    config: SimBackendConfig | UR5eBackendConfig | KinematicBackendConfig,
     terrain: TerrainPreset,
     limits: PStopLimits,
     surface_z_m: float,
@@ -38,4 +39,8 @@ def make_backend(
         except ImportError as exc:  # ur_rtde missing from this install
             raise NotImplementedError(f"the ur5e backend is not available: {exc}") from None
         return UR5eBackend(config, limits)
+    if isinstance(config, KinematicBackendConfig):
+        from excavate.backends.kinematic import KinematicBackend
+
+        return KinematicBackend()
     raise ValueError(f"unknown backend type {config.type!r}")

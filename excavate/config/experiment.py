@@ -11,6 +11,7 @@ from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
+from excavate.config.kinematic import KinematicBackendConfig
 from excavate.config.sim import SimBackendConfig
 from excavate.config.types import Angle, Real, Whole
 from excavate.config.ur5e import UR5eBackendConfig
@@ -23,7 +24,9 @@ class _Strict(BaseModel):
 #: A world coordinate: within 2 m of the robot base (the UR5e reaches 0.85 m).
 Coordinate = Annotated[Real, Field(ge=-2.0, le=2.0)]
 
-Backend = Annotated[SimBackendConfig | UR5eBackendConfig, Field(discriminator="type")]
+Backend = Annotated[
+    SimBackendConfig | UR5eBackendConfig | KinematicBackendConfig, Field(discriminator="type")
+]
 
 
 class TerrainRef(_Strict):
@@ -211,7 +214,8 @@ class Experiment(Setup):
     )
     trials: Whole = Field(12, ge=1, le=10000, description="Scoops per condition.")
     backend: Backend = Field(
-        default_factory=SimBackendConfig, description="sim or ur5e (discriminated by type)."
+        default_factory=SimBackendConfig,
+        description="sim, ur5e or kinematic (discriminated by type).",
     )
     conditions: list[Condition] = Field(
         default_factory=list,

@@ -26,6 +26,7 @@ import yaml
 from pydantic import BaseModel, ValidationError
 
 from excavate.config.experiment import Condition, Experiment, ImpedanceConfig, RAICConfig, Setup
+from excavate.config.kinematic import KinematicBackendConfig
 from excavate.config.sim import SimBackendConfig
 from excavate.config.terrain import PRESET_DIR, TerrainPreset, preset_names
 from excavate.config.types import parse_angle_expression
@@ -39,7 +40,11 @@ SETUP_KEYS = tuple(Setup.model_fields)
 # type also has (``--set backend.type=ur5e`` on a sim config drops the sim-only settings).
 TYPED_SECTIONS: dict[str, dict[str, type[BaseModel]]] = {
     "controller": {"impedance": ImpedanceConfig, "raic": RAICConfig},
-    "backend": {"sim": SimBackendConfig, "ur5e": UR5eBackendConfig},
+    "backend": {
+        "sim": SimBackendConfig,
+        "ur5e": UR5eBackendConfig,
+        "kinematic": KinematicBackendConfig,
+    },
 }
 
 
@@ -595,7 +600,15 @@ def _problems_from(
 
 
 def _is_union_tag(x: Any) -> bool:
-    return isinstance(x, str) and x in {"sim", "ur5e", "impedance", "raic", "slope", "rock"}
+    return isinstance(x, str) and x in {
+        "sim",
+        "ur5e",
+        "kinematic",
+        "impedance",
+        "raic",
+        "slope",
+        "rock",
+    }
 
 
 def _locate(p: Problem, spec: _ConditionSpec, lines: dict[Path_, int], file: str) -> Problem:
@@ -698,7 +711,7 @@ def _model_at(loc: tuple[Any, ...]) -> type[BaseModel] | None:
     for k in loc:
         if isinstance(k, int):
             continue
-        if k in ("sim", "ur5e", "impedance", "raic"):
+        if k in ("sim", "ur5e", "kinematic", "impedance", "raic"):
             for section in TYPED_SECTIONS.values():
                 if k in section:
                     model = section[k]

@@ -22,6 +22,7 @@ from excavate.config.experiment import (
     ScoopConfig,
     TerrainRef,
 )
+from excavate.config.kinematic import KinematicBackendConfig
 from excavate.config.sim import SimBackendConfig
 from excavate.config.terrain import (
     BedSpec,
@@ -39,6 +40,11 @@ SECTIONS: list[tuple[str, type[BaseModel], str]] = [
         "The experiment file. `terrain`, `scoop`, `primitives`, `controller` and `limits` form the base setup that every condition overrides.",
     ),
     ("`backend: {type: sim}`", SimBackendConfig, "The PyBullet particle-bed simulator."),
+    (
+        "`backend: {type: kinematic}`",
+        KinematicBackendConfig,
+        "Rehearsal without physics: the tip follows every command exactly and feels no load; no volume is measured.",
+    ),
     (
         "`backend: {type: ur5e}`",
         UR5eBackendConfig,
