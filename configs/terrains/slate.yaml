@@ -1,10 +1,10 @@
 name: slate
-description: Flat slate chips, 2-5 cm across, as thin boxes at true size.
+description: Flat slate chips, 2.5-5 cm across, as flat boxes.
 particle:
   shape: plate
-  size_min_m: 0.02
+  size_min_m: 0.025
   size_max_m: 0.05
-  aspect_ratio: 0.25       # thickness / length (thicker than real chips, see coarse_graining)
+  aspect_ratio: 0.3        # thickness / length (thicker than real chips, see coarse_graining)
   density_kg_m3: 2750      # slate (docs/terrains.md)
   friction: 0.55           # slate on slate along cleavage faces
   rolling_friction: 0.0    # Bullet's rolling friction triples the step cost (docs/simulator.md)
@@ -16,5 +16,5 @@ particle:
 bed:
   fill_height_m: 0.14
 coarse_graining: >-
-  Chips are 0.25 of their length thick (real slate chips are ~0.1-0.2): thinner plates would need
+  Chips are 2.5-5 cm long and 0.3 of their length thick (real chips: 2-5 cm, ~0.1-0.2): thinner plates need
   twice the grains and a smaller time step to avoid tunnelling.

@@ -33,9 +33,9 @@ class ScoopGeometry:
         mass_kg: total mass of bowl and handle (steel sheet and bar).
     """
 
-    length_m: float = 0.075
-    width_m: float = 0.085
-    wall_height_m: float = 0.045
+    length_m: float = 0.07
+    width_m: float = 0.075
+    wall_height_m: float = 0.04
     thickness_m: float = 0.003
     handle_length_m: float = 0.15
     handle_radius_m: float = 0.008

@@ -1,8 +1,8 @@
 """Volumes of one scoop: what the scoop holds, and what an overhead camera sees removed.
 
 * ``held_bulk``: grains whose centre lies inside the bowl (the box bounded by the bottom plate,
-  the side walls, the back wall and the open front, plus a heap of half the width above the rim)
-  after the lift. Their solid volume divided by the bed's settled packing fraction is the bulk
+  the side walls, the back wall, the open front and the rim plane, widened by a grain radius on
+  the open faces) after the lift; a heap above the rim is not counted. Their solid volume divided by the bed's settled packing fraction is the bulk
   volume they would occupy in the bed, which is what a camera (or a measuring cup) reports.
 * ``heightmap``: a grid of vertical rays over the patch, before the scoop and after the lift;
   the rays ignore the robot and scoop (collision group), so the scoop never shadows the bed.
@@ -69,10 +69,11 @@ def held_mask(
         grain_radius_m: tolerance on the open front and the sides (half the largest grain).
 
     Returns:
-        Boolean mask (N,): centre inside the bowl or in the heap up to half the width above the rim.
+        Boolean mask (N,): centre inside the bowl, or less than a grain radius outside its open
+        front, sides and rim plane (such a grain is at least half inside).
     """
     local = (positions - T_tip[:3, 3]) @ T_tip[:3, :3]
-    return points_in_bowl(local, geometry, grain_radius_m, geometry.width_m / 2)
+    return points_in_bowl(local, geometry, grain_radius_m, grain_radius_m)
 
 
 def held_bulk_cm3(held: np.ndarray, solid_volumes_m3: np.ndarray, packing_fraction: float) -> float:
