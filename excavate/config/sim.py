@@ -24,6 +24,7 @@ class SimBackendConfig(BaseModel):
     gui: bool = Field(False, description="Open the PyBullet viewer (never in tests).")
     bed_variants: int = Field(
         4,
+        strict=True,
         ge=1,
         le=64,
         description="Distinct settled beds per terrain (poured from the seed, cached); trial i uses bed i mod n.",
@@ -44,7 +45,7 @@ class SimBackendConfig(BaseModel):
         description="First-order low-pass on the F/T reading; null = unfiltered.",
     )
     solver_iterations: int = Field(
-        20, ge=1, le=200, description="Constraint solver iterations per step."
+        20, strict=True, ge=1, le=200, description="Constraint solver iterations per step."
     )
     contact_breaking_threshold_m: float = Field(
         0.002, gt=0.0, le=0.02, description="Distance at which Bullet drops a contact point."
@@ -96,7 +97,11 @@ class SimBackendConfig(BaseModel):
         description="The simulated patch is rounded outwards to this grid (shares cached beds).",
     )
     max_bed_particles: int = Field(
-        4000, ge=10, le=50000, description="Refuse to pour a bed that needs more grains than this."
+        4000,
+        strict=True,
+        ge=10,
+        le=50000,
+        description="Refuse to pour a bed that needs more grains than this.",
     )
     settle_max_s: float = Field(
         4.0, gt=0.0, le=30.0, description="Longest settling time when pouring a bed."

@@ -48,10 +48,18 @@ class ParticleSpec(_Strict):
         description="Coulomb friction between a grain and the box or an obstacle.",
     )
     size_classes: int = Field(
-        4, ge=1, le=12, description="Discrete sizes the size range is sampled at (one shape each)."
+        4,
+        strict=True,
+        ge=1,
+        le=12,
+        description="Discrete sizes the size range is sampled at (one shape each).",
     )
     shape_variants: int = Field(
-        3, ge=1, le=12, description="Random shapes per size class (hulls, plates, sticks, clumps)."
+        3,
+        strict=True,
+        ge=1,
+        le=12,
+        description="Random shapes per size class (hulls, plates, sticks, clumps).",
     )
 
     @model_validator(mode="after")
@@ -87,7 +95,9 @@ class BedSpec(_Strict):
     fill_height_m: float = Field(
         0.12, gt=0.0, le=0.2, description="Settled surface height above the box floor."
     )
-    compaction_passes: int = Field(0, ge=0, le=10, description="Tamping passes after settling.")
+    compaction_passes: int = Field(
+        0, strict=True, ge=0, le=10, description="Tamping passes after settling."
+    )
     cohesion_n: float = Field(
         0.0,
         ge=0.0,
