@@ -280,10 +280,21 @@ def report(
     error_bars: Annotated[
         str, typer.Option(help="Error bars of the sweep figure: std or ci.")
     ] = "std",
+    reference: Annotated[
+        Path | None,
+        typer.Option(
+            "--reference",
+            metavar="FILE",
+            help="Reference table to set beside the results, with rank correlations and the bar "
+            "(configs/reference/paper_table.yaml).",
+        ),
+    ] = None,
 ) -> None:
     """The paper's ablation table (mean ± std, 95% CI, p-values against a baseline) and figures.
 
     Example: excavate report runs/slate_ablation/2026-12-13_21-00-00 --format md --out report/
+
+    Against the paper: add --reference configs/reference/paper_table.yaml
     """
     from excavate.report import ReportError, build_report
 
@@ -298,6 +309,7 @@ def report(
             console=console,
             volume_method=volume_method,
             error_bars=error_bars,
+            reference=reference,
         )
     except ReportError as exc:
         raise _fail(str(exc)) from None

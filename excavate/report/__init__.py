@@ -23,6 +23,7 @@ from excavate.report.errors import ReportError
 from excavate.report.figures import plot_strobe, plot_sweep, plot_traces, select_scoops
 from excavate.report.figures.sweep import ERROR_BARS
 from excavate.report.model import Report
+from excavate.report.reference import Comparison, attach, compare, load_reference, renderable
 from excavate.report.sweep import build_sweep
 from excavate.report.tables import (
     render_csv,
@@ -39,6 +40,7 @@ __all__ = [
     "AblationTable",
     "Cell",
     "Collection",
+    "Comparison",
     "Report",
     "ReportError",
     "ReportResult",
@@ -68,12 +70,14 @@ class ReportResult:
         text: the table rendered in the requested format.
         files: the table file (with ``out_dir``) and the figures written.
         complete: every run completed and no planned scoop missing.
+        comparison: the report against the reference table (with ``reference``), else None.
     """
 
     report: Report
     text: str
     files: list[Path] = field(default_factory=list)
     complete: bool = True
+    comparison: Comparison | None = None
 
     @property
     def notes(self) -> list[str]:
@@ -143,15 +147,31 @@ def make_figures(
     return files
 
 
-def render(report: Report, fmt: str) -> str:
+def render(report: Report, fmt: str, reference: Path | None = None) -> str:
     """The report's table in a format of :data:`FORMATS` (``table`` gives plain text).
 
+    Args:
+        report: from :func:`assemble`.
+        fmt: one of :data:`FORMATS`.
+        reference: a reference table file (``configs/reference/paper_table.yaml``) to set the
+            table beside, with rank correlations and the bar; None for the table alone.
+
+    Returns:
+        The text.
+
     Raises:
-        ReportError: an unknown format.
+        ReportError: an unknown format or a bad reference file.
     """
     if fmt not in _RENDERERS:
         raise ReportError(f"unknown format {fmt!r}; choose one of {', '.join(FORMATS)}")
-    return _RENDERERS[fmt][0](report)
+    if reference is None:
+        return _RENDERERS[fmt][0](report)
+    return _render(report, fmt, compare(report.ablation, load_reference(reference)))
+
+
+def _render(report: Report, fmt: str, comparison: Comparison | None) -> str:
+    text = _RENDERERS[fmt][0](report)
+    return text if comparison is None else attach(text, fmt, comparison)
 
 
 def build_report(
@@ -164,6 +184,7 @@ def build_report(
     console: Console | None = None,
     volume_method: str = "held_bulk",
     error_bars: str = "std",
+    reference: Path | None = None,
 ) -> ReportResult:
     """Build, write and show a report: what ``excavate report`` does.
 
@@ -179,6 +200,8 @@ def build_report(
             other formats print their text when ``out_dir`` is None, else the written paths.
         volume_method: key of ``record.volume_cm3`` to report.
         error_bars: ``std`` or ``ci`` on the sweep figure.
+        reference: a reference table file to set the table beside (see :func:`render`); read
+            before anything else, so a bad file stops the report early.
 
     Returns:
         The result; ``complete`` is False for a run still going, interrupted or with gaps.
@@ -188,26 +211,37 @@ def build_report(
     """
     if fmt not in _RENDERERS:
         raise ReportError(f"unknown format {fmt!r}; choose one of {', '.join(FORMATS)}")
+    paper = load_reference(reference) if reference is not None else None
     report = assemble(run_dirs, volume_method, baseline)
+    comparison = compare(report.ablation, paper) if paper is not None else None
     files: list[Path] = []
     if figures:
         fig_dir = (Path(out_dir) if out_dir else Path(run_dirs[0]) / "report") / "figures"
         report.figures = make_figures(report, fig_dir, scoops_for_traces, error_bars)
         files += report.figures
-    text = render(report, fmt)
+    text = _render(report, fmt, comparison)
     if out_dir is not None:
         path = Path(out_dir) / f"report.{_RENDERERS[fmt][1]}"
         path.parent.mkdir(parents=True, exist_ok=True)
         path.write_text(text, encoding="utf-8")
         files.insert(0, path)
     if console is not None:
-        _show(console, report, fmt, text, files if out_dir is not None else [])
-    return ReportResult(report, text, files, report.complete)
+        _show(console, report, fmt, text, files if out_dir is not None else [], comparison)
+    return ReportResult(report, text, files, report.complete, comparison)
 
 
-def _show(console: Console, report: Report, fmt: str, text: str, written: list[Path]) -> None:
+def _show(
+    console: Console,
+    report: Report,
+    fmt: str,
+    text: str,
+    written: list[Path],
+    comparison: Comparison | None,
+) -> None:
     if fmt == "table":
         console.print(rich_renderable(report))
+        if comparison is not None:
+            console.print(renderable(comparison))
     elif not written:
         console.print(text, markup=False, highlight=False, emoji=False, soft_wrap=True, end="")
     for path in written:
