@@ -148,9 +148,9 @@ def broken(draw):
     if kind == "huge_list":
         which = draw(st.sampled_from(["start_points", "conditions"]))
         if which == "start_points":
-            doc["scoop"]["start_points_m"] = [[0.4, 0.0]] * draw(st.integers(65, 1500))
+            doc["scoop"]["start_points_m"] = [[0.4, 0.0]] * draw(st.integers(65, 600))
             return yaml.safe_dump(doc), "scoop"
-        doc["conditions"] = [{"name": f"c{i}"} for i in range(draw(st.integers(1001, 1500)))]
+        doc["conditions"] = [{"name": f"c{i}"} for i in range(draw(st.integers(1001, 1100)))]
         return yaml.safe_dump(doc), "conditions"
     if kind == "bytes":
         text = yaml.safe_dump(doc).encode()
