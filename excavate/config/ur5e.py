@@ -60,8 +60,9 @@ class UR5eBackendConfig(BaseModel):
         0.01, gt=0.0, le=0.1, description="Largest commanded rotation per period."
     )
     tcp_offset_m_rad: tuple[Offset, Offset, Offset, Offset, Offset, Offset] = Field(
-        (0.0, 0.0, 0.20, 0.0, 0.0, 0.0),
-        description="Scoop tip relative to the flange [x, y, z, rx, ry, rz].",
+        (-0.0573, 0.0, 0.2068, 0.0, -2.8798, 0.0),
+        description="Scoop tip relative to the flange [x, y, z, rx, ry, rz]; the default is the "
+        "simulator's scoop (excavate.backends.sim.scoop.flange_to_tip). Measure yours (docs/hardware.md).",
     )
     payload_kg: Real = Field(
         0.6, ge=0.0, le=5.0, description="Scoop mass (UR5e payload limit 5 kg)."
