@@ -114,4 +114,6 @@ def test_out_pointing_at_a_file_or_read_only_folder_is_a_clear_error(reference, 
     assert done.returncode == 2 and "is a file" in done.stderr and "Traceback" not in done.stderr
     # A folder that cannot be made (its parent is a file; permissions would not stop root).
     done = excavate("run", str(config), "--out", str(a_file / "run"))
-    assert done.returncode == 2 and "cannot create" in done.stderr and "Traceback" not in done.stderr
+    assert (
+        done.returncode == 2 and "cannot create" in done.stderr and "Traceback" not in done.stderr
+    )
