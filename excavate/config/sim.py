@@ -50,6 +50,23 @@ class SimBackendConfig(BaseModel):
     contact_breaking_threshold_m: float = Field(
         0.002, gt=0.0, le=0.02, description="Distance at which Bullet drops a contact point."
     )
+    engine_preset: Literal["tuned", "pybullet_defaults"] = Field(
+        "tuned",
+        description="tuned: solver_iterations and contact_breaking_threshold_m as set here; "
+        "pybullet_defaults: PyBullet's defaults (50 iterations, 2 cm), for the bench's reference.",
+    )
+    static_bodies: Literal["rigid", "multibody"] = Field(
+        "rigid",
+        description="Box, slabs and obstacles as static rigid bodies (cheaper grain contacts) or "
+        "as fixed-base multibodies (PyBullet's createMultiBody default; the bench's reference).",
+    )
+    activation_radius_m: float | None = Field(
+        0.25,
+        gt=0.0,
+        le=2.0,
+        description="Grains farther than this from the scoop (tip or centre of mass) are frozen "
+        "(static, asleep) until the scoop first comes this close; null simulates every grain.",
+    )
     joint_position_gain: float = Field(
         0.3,
         gt=0.0,

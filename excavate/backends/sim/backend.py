@@ -14,6 +14,7 @@ import numpy as np
 import pybullet as p
 
 from excavate.backends.base import Backend, BackendError, Observation, ScoopSetup
+from excavate.backends.sim.activation import GrainActivation
 from excavate.backends.sim.bed import SettledBed, grain_states, load_or_pour_bed, spawn_grains
 from excavate.backends.sim.kinematics import (
     JOINT_SPEED_LIMIT_RAD_S,
@@ -85,6 +86,9 @@ class SimBackend(Backend):
         self._arm = -1
         self._grains: list[int] = []
         self._bed: SettledBed | None = None
+        self._activation: GrainActivation | None = None
+        #: Physics steps taken since construction (all scoops, approach and withdrawal included).
+        self.physics_steps = 0
         self._patch: Patch | None = None
         self._heights_before: np.ndarray | None = None
         self._sensor = WrenchSensor(0.0, 0.0, None, CONTROL_PERIOD_S, 0)
@@ -124,6 +128,16 @@ class SimBackend(Backend):
     # ------------------------------------------------------------------ world
 
     @property
+    def grain_count(self) -> int:
+        """Grains in the current scoop's bed."""
+        return len(self._grains)
+
+    @property
+    def frozen_grain_count(self) -> int:
+        """Grains still frozen (never approached by the scoop) in the current scoop."""
+        return self._activation.frozen_count if self._activation is not None else 0
+
+    @property
     def _cid(self) -> int:
         if self._client is None:
             raise BackendError("the simulator is not connected; call connect() first")
@@ -151,7 +165,7 @@ class SimBackend(Backend):
             max(self.terrain.particle.friction, 1e-6)
         )
         for body in build_container(patch, self.config, None, cid) + build_obstacles(
-            self.terrain, cid
+            self.terrain, self.config, cid
         ):
             p.changeDynamics(body, -1, lateralFriction=wall_friction, physicsClientId=cid)
         self._grains = []
@@ -210,9 +224,12 @@ class SimBackend(Backend):
         cid = self._cid
         for _ in range(self._steps_per_period):
             p.stepSimulation(physicsClientId=cid)
+        self.physics_steps += self._steps_per_period
         self._t_s += CONTROL_PERIOD_S
         self._periods += 1
         T, com = self._tip_state()
+        if self._activation is not None:
+            self._activation.thaw_near(np.stack([T[:3, 3], com]))
         raw = self._raw_wrench(T, com)
         if not (np.all(np.isfinite(T)) and np.all(np.isfinite(raw))):
             raise BackendError(
@@ -296,6 +313,14 @@ class SimBackend(Backend):
             p.resetJointState(self._arm, j, float(q[j]), 0.0, physicsClientId=cid)
         self._q_cmd = q
         self._set_joint_targets(q, np.zeros(6))
+        self._activation = None
+        if self.config.activation_radius_m is not None and self._grains:
+            masses = np.array([s.mass_kg for s in bed.shapes])[bed.shape_index]
+            self._activation = GrainActivation(
+                self._grains, bed.positions, masses, self.config.activation_radius_m, cid
+            )
+            T, com = self._tip_state()
+            self._activation.freeze_far(np.stack([T[:3, 3], com]))
         self._heights_before = height_map(cid, patch, self.config.heightmap_cell_m)
         self._sensor = WrenchSensor(
             self.config.wrench_noise_force_n,

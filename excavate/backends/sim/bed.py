@@ -43,7 +43,7 @@ from excavate.backends.sim.world import (
 from excavate.config.sim import SimBackendConfig
 from excavate.config.terrain import TerrainPreset
 
-BED_FORMAT_VERSION = 2
+BED_FORMAT_VERSION = 3
 #: Packing fraction assumed when estimating how many grains to pour.
 TYPICAL_PACKING = {
     "sphere": 0.6,
@@ -320,11 +320,13 @@ def pour_bed(
     shape_index = rng.integers(0, len(shapes), size=n_target)
     orientations = _random_quaternions(n_target, rng)
 
+    # Every scene (tuned or PyBullet defaults, either kind of static body) restores the same beds.
+    config = config.model_copy(update={"engine_preset": "tuned", "static_bodies": "rigid"})
     client = p.connect(p.DIRECT)
     try:
         configure_engine(config, client)
         build_container(patch, config, float(positions[:, 2].max()) + spacing, client)
-        build_obstacles(terrain, client)
+        build_obstacles(terrain, config, client)
         bodies = spawn_grains(shapes, shape_index, positions, orientations, terrain, client)
         _settle(bodies, config, 0.6, config.settle_max_s, client)
         for _ in range(terrain.bed.compaction_passes):

@@ -103,15 +103,59 @@ def patch_for_region(
     )
 
 
+#: PyBullet's own defaults of the parameters ``configure_engine`` tunes (the bench's reference).
+PYBULLET_DEFAULT_ENGINE = {
+    "numSolverIterations": 50,
+    "contactBreakingThreshold": 0.02,
+    "deterministicOverlappingPairs": 1,
+}
+
+
 def configure_engine(config: SimBackendConfig, client: int) -> None:
-    """Gravity, time step and solver settings (identical for pouring and for scoops)."""
+    """Gravity, time step and solver settings (identical for pouring and for scoops).
+
+    With ``engine_preset: pybullet_defaults`` every parameter is PyBullet's default except the
+    time step (``physics_step_s``: PyBullet's 1/240 s does not divide the 2 ms control period).
+    The defaults are set explicitly because Bullet's contact breaking threshold is global to the
+    process: a world made earlier in the same process would otherwise leave its value behind.
+
+    Args:
+        config: backend settings (step, iterations, contact breaking threshold, preset).
+        client: PyBullet physics client id.
+    """
     p.setGravity(0.0, 0.0, -GRAVITY_M_S2, physicsClientId=client)
+    if config.engine_preset == "pybullet_defaults":
+        tuned = dict(PYBULLET_DEFAULT_ENGINE)
+    else:
+        tuned = {
+            "numSolverIterations": config.solver_iterations,
+            "contactBreakingThreshold": config.contact_breaking_threshold_m,
+            "deterministicOverlappingPairs": 0,
+        }
     p.setPhysicsEngineParameter(
-        fixedTimeStep=config.physics_step_s,
-        numSolverIterations=config.solver_iterations,
-        numSubSteps=0,
-        contactBreakingThreshold=config.contact_breaking_threshold_m,
-        deterministicOverlappingPairs=0,
+        fixedTimeStep=config.physics_step_s, numSubSteps=0, physicsClientId=client, **tuned
+    )
+
+
+def _static_body(
+    shape: int,
+    centre: tuple[float, float, float],
+    rigid: bool,
+    client: int,
+    quaternion: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 1.0),
+) -> int:
+    """A fixed body: a plain rigid body (``rigid``) or a fixed-base PyBullet multibody.
+
+    Grain contacts with a fixed multibody go through Bullet's multibody constraint path (a
+    Jacobian per contact); with a static rigid body they are ordinary rigid-body contacts, which
+    cost less to set up and solve. Either body is immovable, so the contact physics is the same.
+    """
+    return p.createMultiBody(
+        0.0,
+        shape,
+        basePosition=list(centre),
+        baseOrientation=list(quaternion),
+        useMaximalCoordinates=rigid,
         physicsClientId=client,
     )
 
@@ -119,17 +163,12 @@ def configure_engine(config: SimBackendConfig, client: int) -> None:
 def _static_box(
     half: tuple[float, float, float],
     centre: tuple[float, float, float],
+    rigid: bool,
     client: int,
     quaternion: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 1.0),
 ) -> int:
     shape = p.createCollisionShape(p.GEOM_BOX, halfExtents=list(half), physicsClientId=client)
-    return p.createMultiBody(
-        0.0,
-        shape,
-        basePosition=list(centre),
-        baseOrientation=list(quaternion),
-        physicsClientId=client,
-    )
+    return _static_body(shape, centre, rigid, client, quaternion)
 
 
 def build_container(
@@ -148,12 +187,14 @@ def build_container(
         Body ids of the static bodies.
     """
     t = WALL_THICKNESS_M
+    rigid = config.static_bodies == "rigid"
     bx0, bx1, by0, by1 = box_interior(config)
     fz = patch.floor_z
     bodies = [
         _static_box(
             ((bx1 - bx0) / 2 + t, (by1 - by0) / 2 + t, t / 2),
             ((bx0 + bx1) / 2, (by0 + by1) / 2, fz - t / 2),
+            rigid,
             client,
         )
     ]
@@ -164,6 +205,7 @@ def build_container(
                 _static_box(
                     ((x1 - x0) / 2, (y1 - y0) / 2, (z1 - fz) / 2),
                     ((x0 + x1) / 2, (y0 + y1) / 2, (fz + z1) / 2),
+                    rigid,
                     client,
                 )
             )
@@ -194,27 +236,29 @@ def build_container(
     return bodies
 
 
-def build_obstacles(terrain: TerrainPreset, client: int) -> list[int]:
+def build_obstacles(terrain: TerrainPreset, config: SimBackendConfig, client: int) -> list[int]:
     """The terrain's rigid hidden obstacles (static: the paper fixes them in the box).
+
+    Args:
+        terrain: the terrain with its obstacles.
+        config: backend settings (``static_bodies``).
+        client: PyBullet physics client id.
 
     Returns:
         Body ids.
     """
+    rigid = config.static_bodies == "rigid"
     bodies = []
     for ob in terrain.bed.obstacles:
         if isinstance(ob, RockObstacle):
             shape = p.createCollisionShape(
                 p.GEOM_SPHERE, radius=ob.radius_m, physicsClientId=client
             )
-            bodies.append(
-                p.createMultiBody(
-                    0.0, shape, basePosition=list(ob.center_m), physicsClientId=client
-                )
-            )
+            bodies.append(_static_body(shape, tuple(ob.center_m), rigid, client))
         elif isinstance(ob, SlopeObstacle):
             quat = p.getQuaternionFromEuler((0.0, ob.pitch_rad, 0.0))
             half = tuple(s / 2 for s in ob.size_m)
-            bodies.append(_static_box(half, tuple(ob.center_m), client, tuple(quat)))
+            bodies.append(_static_box(half, tuple(ob.center_m), rigid, client, tuple(quat)))
     return bodies
 
 
