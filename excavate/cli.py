@@ -252,6 +252,49 @@ def run(
         raise typer.Exit(1)
 
 
+# --------------------------------------------------------------------------- bench
+
+
+@app.command()
+def bench(
+    terrain: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--terrain",
+            metavar="NAME",
+            help="Terrain preset to measure (repeatable; default: all).",
+        ),
+    ] = None,
+    json_out: Annotated[
+        Path | None, typer.Option("--json", metavar="FILE", help="Write every figure as JSON.")
+    ] = None,
+    quick: Annotated[
+        bool, typer.Option("--quick", help="Two seeds and fewer scoops (a few minutes).")
+    ] = False,
+    workers: Annotated[
+        int, typer.Option(min=1, max=64, help="Workers of the projected paper ablation run.")
+    ] = 2,
+) -> None:
+    """Simulator speed per terrain side by side with the slow and PyBullet-default settings, the
+    physics check, the control step, 1 vs 2 workers and the projected paper ablation wall time.
+
+    Example: excavate bench --terrain gravel --terrain slate --json bench.json --quick
+    """
+    from excavate.bench import BENCH_TERRAINS, BenchOptions, render, run_bench
+    from excavate.config.terrain import preset_names
+
+    names = tuple(terrain or BENCH_TERRAINS)
+    unknown = sorted(set(names) - set(preset_names()))
+    if unknown:
+        raise _fail(f"unknown terrain {', '.join(unknown)}; known: {', '.join(preset_names())}")
+    options = (BenchOptions.quick if quick else BenchOptions)(terrains=names, workers=workers)
+    result = run_bench(options, log=lambda message: err_console.print(message, highlight=False))
+    console.print(render(result))
+    if json_out is not None:
+        json_out.write_text(json.dumps(result, indent=2) + "\n")
+        err_console.print(f"wrote {json_out}", highlight=False)
+
+
 # --------------------------------------------------------------------------- report and tune
 
 

@@ -32,6 +32,7 @@ __all__ = [
     "pose_from_xyz_rotvec",
     "pose_to_xyz_rotvec",
     "pose_diff",
+    "pose_diff_flat",
     "pose_int",
 ]
 
@@ -221,14 +222,27 @@ def pose_diff(T_to: np.ndarray, T_from: np.ndarray) -> np.ndarray:
     Returns:
         ndarray(6) ordered [x, y, z, rx, ry, rz].
     """
-    a = T_to.ravel().tolist()
-    b = T_from.ravel().tolist()
+    return np.array(pose_diff_flat(T_to.ravel().tolist(), T_from.ravel().tolist()))
+
+
+def pose_diff_flat(a: list[float], b: list[float]) -> list[float]:
+    """:func:`pose_diff` on poses given as 16 row-major floats, returning 6 floats.
+
+    The control step's form: it keeps the per-period update free of small numpy arrays.
+
+    Args:
+        a: T' as ``T_to.ravel().tolist()``.
+        b: T as ``T_from.ravel().tolist()``.
+
+    Returns:
+        [x, y, z, rx, ry, rz].
+    """
     # R_to R_from^T, row-major
     rel = _mul9(
         [a[0], a[1], a[2], a[4], a[5], a[6], a[8], a[9], a[10]],
         [b[0], b[4], b[8], b[1], b[5], b[9], b[2], b[6], b[10]],
     )
-    return np.array([a[3] - b[3], a[7] - b[7], a[11] - b[11], *_log9(rel)])
+    return [a[3] - b[3], a[7] - b[7], a[11] - b[11], *_log9(rel)]
 
 
 def pose_int(T: np.ndarray, psi: np.ndarray | list[float]) -> np.ndarray:

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from excavate.config.experiment import ImpedanceConfig
-from excavate.geometry import pose_diff, pose_int
+from excavate.geometry import pose_diff_flat, pose_int
 
 
 @dataclass(frozen=True)
@@ -97,7 +97,7 @@ class AdmittanceController:
         Returns:
             The new commanded pose (4x4).
         """
-        e = pose_diff(target, self.pose).tolist()
+        e = pose_diff_flat(target.ravel().tolist(), self.pose.ravel().tolist())
         f = wrench.tolist()
         v, k, dt_m, damp, dt = self._v, self._k, self._dt_over_m, self._damping_factor, self.dt_s
         for i in range(6):

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from excavate.config.experiment import RAICConfig
-from excavate.geometry import pose_diff, pose_int
+from excavate.geometry import pose_diff_flat, pose_int
 
 
 @dataclass(frozen=True)
@@ -129,8 +129,9 @@ def attractor_step(
     Returns:
         The attractor pose at t + 1 (4x4).
     """
-    d = pose_diff(T_plan_next, T_plan).tolist()
-    e = pose_diff(T_plan, T_att).tolist()
+    plan = T_plan.ravel().tolist()
+    d = pose_diff_flat(T_plan_next.ravel().tolist(), plan)
+    e = pose_diff_flat(plan, T_att.ravel().tolist())
     f = np.asarray(wrench, dtype=float).tolist()
     c, s, c_fb, s_fb = params._lists
     step = [0.0] * 6

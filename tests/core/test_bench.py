@@ -1,0 +1,83 @@
+"""``excavate bench`` runs end to end on a tiny scene and produces every figure (no timing asserts)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+from excavate.bench import BenchOptions, physics_check, render, run_bench
+from excavate.cli import app
+
+ROOT = Path(__file__).resolve().parents[2]
+TINY = BenchOptions(
+    terrains=("gravel",),
+    seeds=1,
+    parallel_scoops=2,
+    control_repeats=1,
+    scoop={"depth_m": 0.03, "drag_length_m": 0.03},
+    sim={
+        "bed_margin_m": 0.03,
+        "bed_variants": 1,
+        "settle_max_s": 1.0,
+        "prepare_hold_s": 0.02,
+        "withdraw_settle_s": 0.0,
+    },
+    terrain_overrides={"bed": {"fill_height_m": 0.05}},
+    projected_config=ROOT / "configs" / "paper_ablation.yaml",
+)
+
+
+@pytest.mark.slow
+def test_bench_produces_every_figure(tmp_path):
+    result = run_bench(TINY)
+    assert set(result) == {"control_step", "terrains", "parallel", "projection", "machine", "bar"}
+    assert set(result["control_step"]) == {"median_us", "p99_us", "periods"}
+    gravel = result["terrains"]["gravel"]
+    for key in (
+        "grains",
+        "frozen_at_end",
+        "pour_s_per_bed",
+        "rtf",
+        "particle_steps_per_s",
+        "wall_per_scoop_s",
+        "simulated_per_scoop_s",
+        "peak_memory_mib",
+        "speedup_vs_slow",
+        "speedup_vs_defaults",
+        "physics_check",
+        "runs",
+    ):
+        assert key in gravel, key
+    assert set(gravel["rtf"]) == {"fast", "slow", "defaults"}
+    assert {run["scene"] for run in gravel["runs"]} == {"fast", "slow", "defaults"}
+    assert set(result["parallel"]) == {
+        "scoops",
+        "wall_1_worker_s",
+        "wall_2_workers_s",
+        "speedup_2_workers",
+        "efficiency",
+    }
+    projection = result["projection"]
+    assert projection["scoops"]["slate"] == 120 and "slate" in projection["not_measured"]
+    assert any(c["name"] == "gravel: physics check" for c in result["bar"])
+    json.dumps(result)  # the --json output
+    render(result)
+
+
+def test_physics_check_compares_against_the_seed_spread():
+    def m(pstop, held):
+        return {"pstop": pstop, "volume_cm3": {"held_bulk": held, "heightmap": 100.0}}
+
+    slow = [m(True, 10.0), m(False, 30.0), m(True, 20.0)]
+    assert physics_check(slow, [m(True, 15.0), m(False, 25.0), m(False, 20.0)])["passed"]
+    assert not physics_check(slow, [m(True, 45.0), m(True, 40.0), m(True, 50.0)])["passed"]
+    assert not physics_check(slow, [m(False, 20.0)] * 3)["passed"]  # P-stop rate 2/3 -> 0
+
+
+def test_bench_refuses_an_unknown_terrain():
+    result = CliRunner().invoke(app, ["bench", "--terrain", "quicksand"])
+    assert result.exit_code == 2
+    assert "unknown terrain" in result.output
