@@ -102,10 +102,11 @@ class SimBackendConfig(BaseModel):
     )
     withdraw_settle_s: float = Field(0.3, ge=0.0, le=5.0, description="Hold after the withdrawal.")
     bed_margin_m: float = Field(
-        0.06,
+        0.10,
         ge=0.02,
         le=0.5,
-        description="Simulated bed beyond the planned tip path on every side.",
+        description="Simulated bed beyond the planned tip path on every side (0.10: 7 cm of grains "
+        "beside the scoop; at 0.06 the patch walls confined the flow, docs/fidelity.md).",
     )
     bed_grid_m: float = Field(
         0.02,
