@@ -17,7 +17,20 @@ Zeroing (``zeroFtSensor``): the real arm zeroes its sensor in free air before to
 where this gravity-compensated reading is exactly zero, so zeroing subtracts nothing. (Zeroing at
 the start pose instead would bake the start contact with the surface grains into every reading.)
 
-On top: optional Gaussian white noise from the scoop's seed and an optional first-order low-pass.
+Bandwidth (``SENSOR_BANDWIDTH_HZ``, always on): the reading the controller gets passes a
+first-order low-pass at 20 Hz, as a real wrist F/T reading is band-limited (the sensor, its
+anti-aliasing and the controller's own filtering; the UR does not expose the raw strain-gauge
+signal). Without it, the admittance controller (virtual mass M = I, 500 Hz) and the simulated arm
+on near-rigid grains form a loop that rings at the 250 Hz Nyquist rate: the force flipped sign
+every period with an amplitude as large as the load itself (RMS 30-48 N of period-2 content on
+mean loads of 20-40 N, docs/fidelity.md), which tripped P-stops on loads whose 20 ms mean was 30-45
+N and opened RAIC's load gates every other period. With the band limit the ringing is gone (RMS
+< 2 N) and the loads are unchanged below a few Hz; the 0.5-2 Hz primitive loads and a jam's ~0.1 s
+rise pass. The P-stop emulation (``backend.py``) checks the simulator's own wrench, which is now
+smooth because the loop no longer rings.
+
+On top: optional Gaussian white noise from the scoop's seed and an optional further first-order
+low-pass (``wrench_filter_cutoff_hz``).
 """
 
 from __future__ import annotations
@@ -30,6 +43,8 @@ import pybullet as p
 from excavate.backends.sim.world import GRAVITY_M_S2
 
 GRAVITY = np.array([0.0, 0.0, -GRAVITY_M_S2])
+#: Band limit of the simulated wrist F/T reading (first-order low-pass), always applied.
+SENSOR_BANDWIDTH_HZ = 20.0
 
 
 def tool_wrench(
@@ -64,8 +79,12 @@ def tool_wrench(
     return wrench
 
 
+def _alpha(cutoff_hz: float | None, period_s: float) -> float:
+    return 1.0 if cutoff_hz is None else 1.0 - math.exp(-2.0 * math.pi * cutoff_hz * period_s)
+
+
 class WrenchSensor:
-    """Noise and low-pass on top of the tool wrench.
+    """The sensor's band limit, then noise and the optional low-pass, on top of the tool wrench.
 
     Args:
         noise_force_n: std of the white noise on each force axis.
@@ -84,10 +103,10 @@ class WrenchSensor:
         seed: int,
     ) -> None:
         self._std = np.array([noise_force_n] * 3 + [noise_torque_nm] * 3)
-        self._alpha = (
-            1.0 if cutoff_hz is None else 1.0 - math.exp(-2.0 * math.pi * cutoff_hz * period_s)
-        )
+        self._alpha = _alpha(cutoff_hz, period_s)
+        self._band_alpha = _alpha(SENSOR_BANDWIDTH_HZ, period_s)
         self._rng = np.random.default_rng(seed)
+        self._band: np.ndarray | None = None
         self._filtered: np.ndarray | None = None
 
     def read(self, raw: np.ndarray) -> np.ndarray:
@@ -99,7 +118,11 @@ class WrenchSensor:
         Returns:
             ndarray(6) noisy, filtered reading.
         """
-        sample = raw
+        if self._band is None:
+            self._band = np.array(raw, dtype=float)
+        else:
+            self._band = self._band + self._band_alpha * (raw - self._band)
+        sample = self._band
         if self._std.any():
             sample = sample + self._rng.normal(size=6) * self._std
         if self._filtered is None:
