@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from excavate.backends.base import UnreachablePoseError
-from excavate.geometry import so3_log
+from excavate.geometry import _log9, _mul9
 
 #: Universal Robots' published UR5e DH parameters (``shared/notes/ur-rtde-wire.md``).
 DH_A_M = (0.0, -0.425, -0.3922, 0.0, 0.0, 0.0)
@@ -67,22 +67,59 @@ def forward(q: np.ndarray, T_flange_tip: np.ndarray) -> np.ndarray:
     return joint_frames(q, T_flange_tip)[-1]
 
 
-def _jacobian(frames: list[np.ndarray]) -> np.ndarray:
-    """Geometric Jacobian of the tip, rows [v; w] in the world frame."""
-    stacked = np.array(frames[:6])
-    axes, origins = stacked[:, :3, 2], stacked[:, :3, 3]
+_COS_ALPHA = tuple(math.cos(a) for a in DH_ALPHA_RAD)
+_SIN_ALPHA = tuple(math.sin(a) for a in DH_ALPHA_RAD)
+
+
+def _chain(q: list[float], tool: list[float]) -> tuple[list[float], list[float], np.ndarray]:
+    """Tip pose and geometric Jacobian for joint angles ``q``, in scalar floats.
+
+    The same standard-DH chain as :func:`joint_frames`, written on floats: the IK runs it two or
+    three times every 2 ms control period, where numpy's per-call cost on 4x4 arrays dominates.
+
+    Args:
+        q: six joint angles.
+        tool: ``T_flange_tip.ravel().tolist()``.
+
+    Returns:
+        (tip rotation as 9 row-major floats, tip position [x, y, z], 6x6 Jacobian rows [v; w]).
+    """
+    r = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]
+    px = py = pz = 0.0
+    axes, origins = [], []
+    for i in range(6):
+        axes.append((r[2], r[5], r[8]))
+        origins.append((px, py, pz))
+        cq, sq, ca, sa = math.cos(q[i]), math.sin(q[i]), _COS_ALPHA[i], _SIN_ALPHA[i]
+        tx, ty, tz = DH_A_M[i] * cq, DH_A_M[i] * sq, DH_D_M[i]
+        px, py, pz = (
+            px + r[0] * tx + r[1] * ty + r[2] * tz,
+            py + r[3] * tx + r[4] * ty + r[5] * tz,
+            pz + r[6] * tx + r[7] * ty + r[8] * tz,
+        )
+        r = _mul9(r, [cq, -sq * ca, sq * sa, sq, cq * ca, -cq * sa, 0.0, sa, ca])
+    t = tool
+    tip = [
+        px + r[0] * t[3] + r[1] * t[7] + r[2] * t[11],
+        py + r[3] * t[3] + r[4] * t[7] + r[5] * t[11],
+        pz + r[6] * t[3] + r[7] * t[7] + r[8] * t[11],
+    ]
+    rot = _mul9(r, [t[0], t[1], t[2], t[4], t[5], t[6], t[8], t[9], t[10]])
     J = np.empty((6, 6))
-    J[:3] = np.cross(axes, frames[-1][:3, 3] - origins).T
-    J[3:] = axes.T
-    return J
+    for i, ((ax, ay, az), (ox, oy, oz)) in enumerate(zip(axes, origins, strict=True)):
+        dx, dy, dz = tip[0] - ox, tip[1] - oy, tip[2] - oz
+        J[:, i] = (ay * dz - az * dy, az * dx - ax * dz, ax * dy - ay * dx, ax, ay, az)
+    return rot, tip, J
 
 
-def tip_error(T_target: np.ndarray, T: np.ndarray) -> np.ndarray:
-    """[p_target - p, log(R_target R^T)]: the world-frame error from ``T`` to ``T_target``."""
-    e = np.empty(6)
-    e[:3] = T_target[:3, 3] - T[:3, 3]
-    e[3:] = so3_log(T_target[:3, :3] @ T[:3, :3].T)
-    return e
+def _tip_error_flat(target: list[float], rot: list[float], tip: list[float]) -> list[float]:
+    """[p_target - p, log(R_target R^T)]: the world-frame error from the tip to the target."""
+    t = target
+    rel = _mul9(
+        [t[0], t[1], t[2], t[4], t[5], t[6], t[8], t[9], t[10]],
+        [rot[0], rot[3], rot[6], rot[1], rot[4], rot[7], rot[2], rot[5], rot[8]],
+    )
+    return [t[3] - tip[0], t[7] - tip[1], t[11] - tip[2], *_log9(rel)]
 
 
 @dataclass(frozen=True)
@@ -126,15 +163,17 @@ def solve_ik(
             limit would be exceeded.
     """
     q = np.array(q_seed, dtype=float)
+    target, tool = T_target.ravel().tolist(), T_flange_tip.ravel().tolist()
+    regulariser = damping * np.eye(6)
     for iteration in range(max_iterations + 1):
-        frames = joint_frames(q, T_flange_tip)
-        e = tip_error(T_target, frames[-1])
-        pos_err, rot_err = float(np.linalg.norm(e[:3])), float(np.linalg.norm(e[3:]))
+        rot, tip, J = _chain(q.tolist(), tool)
+        e = _tip_error_flat(target, rot, tip)
+        pos_err = math.sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2])
+        rot_err = math.sqrt(e[3] * e[3] + e[4] * e[4] + e[5] * e[5])
         converged = pos_err < CONVERGED_POSITION_M and rot_err < CONVERGED_ROTATION_RAD
         if converged or iteration == max_iterations:
             break
-        J = _jacobian(frames)
-        dq = J.T @ np.linalg.solve(J @ J.T + damping * np.eye(6), e)
+        dq = J.T @ np.linalg.solve(J @ J.T + regulariser, e)
         largest = float(np.max(np.abs(dq)))
         if largest > max_step_rad:
             dq *= max_step_rad / largest
