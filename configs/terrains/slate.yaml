@@ -15,6 +15,8 @@ particle:
   shape_variants: 3
 bed:
   fill_height_m: 0.14
+  compaction_passes: 2     # the box is levelled and tamped (a loose pour of flat chips bridges)
+  compaction_pressure_pa: 4000  # a light hand tamper: ~45 kg on the 0.5 x 0.22 m patch
 coarse_graining: >-
   Chips are 2.5-5 cm long and 0.3 of their length thick (real chips: 2-5 cm, ~0.1-0.2): thinner plates need
   twice the grains and a smaller time step to avoid tunnelling.

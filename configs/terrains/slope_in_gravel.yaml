@@ -14,6 +14,8 @@ particle:
   shape_variants: 3
 bed:
   fill_height_m: 0.14
+  compaction_passes: 2     # the box is levelled and tamped: a loose pour of mu = 0.7 blocks
+  compaction_pressure_pa: 4000  # (packing 0.44 untamped, 0.47 tamped); a light hand tamper
   obstacles:
     - type: slope
       center_m: [0.68, 0.0, -0.07]
