@@ -14,6 +14,7 @@ particle:
   shape_variants: 3
 bed:
   fill_height_m: 0.14
-  compaction_passes: 2     # the box is levelled and tamped: a loose pour of mu = 0.7 blocks
-  compaction_pressure_pa: 4000  # (packing 0.44 untamped, 0.47 tamped); a light hand tamper
+  compaction_passes: 2     # the box is levelled and tamped (a loose pour of mu = 0.7 blocks arches: packing 0.44)
+  compaction_pressure_pa: 4000  # a light hand tamper: ~45 kg on the 0.5 x 0.22 m patch
+  pour_friction: 0.3       # poured and tamped at mu 0.3, then mu as above: packing 0.55, bulk 1460 kg/m^3 (handbook loose crushed rock 1400-1600)
 coarse_graining: ""

@@ -17,6 +17,7 @@ bed:
   fill_height_m: 0.14
   compaction_passes: 2     # the box is levelled and tamped (a loose pour of flat chips bridges)
   compaction_pressure_pa: 4000  # a light hand tamper: ~45 kg on the 0.5 x 0.22 m patch
+  pour_friction: 0.3       # poured and tamped at mu 0.3, then mu as above: packing 0.55, bulk 1460 kg/m^3 (handbook loose crushed rock 1400-1600)
 coarse_graining: >-
   Chips are 2.5-5 cm long and 0.3 of their length thick (real chips: 2-5 cm, ~0.1-0.2): thinner plates need
   twice the grains and a smaller time step to avoid tunnelling.

@@ -109,6 +109,14 @@ class BedSpec(_Strict):
     compaction_pressure_pa: float = Field(
         1500.0, ge=0.0, le=50000.0, description="Pressure of the tamping plate per compaction pass."
     )
+    pour_friction: float | None = Field(
+        None,
+        ge=0.0,
+        le=5.0,
+        description="Grain-grain friction while pouring and tamping (then the material's own): a "
+        "low value packs the bed densely, as vibrating or repeatedly digging and levelling a real "
+        "box does; null pours at the material's friction (a loose pour).",
+    )
     obstacles: list[Obstacle] = Field(default_factory=list, max_length=8)
 
 

@@ -87,7 +87,10 @@ class SettledBed:
 
 def preset_hash(terrain: TerrainPreset) -> str:
     """SHA-256 of the preset's physics content (name and description excluded)."""
-    content = terrain.model_dump(mode="json", exclude={"description", "coarse_graining"})
+    # exclude_none: an unset optional field (bed.pour_friction) leaves the hash of older presets as is
+    content = terrain.model_dump(
+        mode="json", exclude={"description", "coarse_graining"}, exclude_none=True
+    )
     return hashlib.sha256(json.dumps(content, sort_keys=True).encode()).hexdigest()
 
 
@@ -327,11 +330,20 @@ def pour_bed(
         configure_engine(config, client)
         build_container(patch, config, float(positions[:, 2].max()) + spacing, client)
         build_obstacles(terrain, config, client)
-        bodies = spawn_grains(shapes, shape_index, positions, orientations, terrain, client)
+        # bed.pour_friction: poured and tamped with lower grain friction (densifies as vibration
+        # does), then the material's own friction for the strike-off, the last settle and scoops.
+        pour = terrain
+        if terrain.bed.pour_friction is not None:
+            particle = terrain.particle.model_copy(update={"friction": terrain.bed.pour_friction})
+            pour = terrain.model_copy(update={"particle": particle})
+        bodies = spawn_grains(shapes, shape_index, positions, orientations, pour, client)
         _settle(bodies, config, 0.6, config.settle_max_s, client)
         for _ in range(terrain.bed.compaction_passes):
             _compact(bodies, patch, terrain, config, client)
             _settle(bodies, config, 0.1, config.settle_max_s / 2, client)
+        if pour is not terrain:
+            for body in bodies:
+                set_grain_dynamics(body, terrain, client)
         positions, _ = grain_states(bodies, client)
         above = positions[:, 2] > patch.surface_z
         for body in np.array(bodies)[above].tolist():
