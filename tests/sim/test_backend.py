@@ -144,7 +144,8 @@ def test_wrench_reads_a_known_force_on_the_scoop(make_backend):
     backend = make_backend("pebbles")
     start = pose_from_xyz_rpy([0.5, 0.0, 0.15], 0.0, math.radians(20.0), 0.0)
     backend.prepare_scoop(ScoopSetup(start, 1, 0, "t", (0.5, 0.5, 0.0, 0.0)))
-    backend.command(start)
+    for _ in range(25):  # 50 ms: the band-limited reading (20 Hz) settles after the approach stops
+        backend.command(start)
     assert np.abs(backend.read().wrench).max() < 0.2  # solver residual of the held arm
     force = np.array([12.0, -5.0, 20.0])
     tip = backend.read().pose
