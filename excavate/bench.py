@@ -4,8 +4,9 @@ Per terrain, one fixed reference scoop (RAIC with swivel, twist and dive, the pa
 P-stop limits) runs in three scenes, each measurement in its own child process (so its peak
 memory is its own), interleaved in one run:
 
-* ``fast``: the simulator's settings (``SimBackendConfig`` defaults);
-* ``slow``: the settings before the speed work (fixed-base multibody walls, every grain
+* ``fast``: the candidate speed settings (static rigid walls, grains frozen until the scoop is
+  within 0.25 m), not the defaults until they pass the physics check;
+* ``slow``: the ``SimBackendConfig`` defaults (fixed-base multibody walls, every grain
   simulated): the physics reference;
 * ``defaults``: the same scene with PyBullet's default engine parameters (50 solver iterations,
   2 cm contact breaking threshold, sorted pairs), multibody walls, every grain simulated.
@@ -55,7 +56,7 @@ REFERENCE_CONDITION = {
 }
 #: The scenes compared, as overrides of ``SimBackendConfig``.
 SCENES: dict[str, dict[str, Any]] = {
-    "fast": {},
+    "fast": {"static_bodies": "rigid", "activation_radius_m": 0.25},
     "slow": {"static_bodies": "multibody", "activation_radius_m": None},
     "defaults": {
         "engine_preset": "pybullet_defaults",
@@ -535,18 +536,18 @@ def render(result: dict[str, Any]) -> Any:
     from rich.console import Group
     from rich.table import Table
 
-    table = Table(title="Reference scoop per terrain (fast scene unless named)")
+    table = Table(title="Reference scoop: RTF fast / slow / PyBullet defaults (dflt)")
     for column in (
         "terrain",
         "grains",
         "RTF",
-        "RTF slow",
-        "RTF defaults",
+        "slow",
+        "dflt",
         "x slow",
-        "x defaults",
-        "particle-steps/s",
-        "wall/scoop s",
-        "peak MiB",
+        "x dflt",
+        "p-steps/s",
+        "wall s",
+        "MiB",
         "physics",
     ):
         table.add_column(column, justify="left" if column == "terrain" else "right")

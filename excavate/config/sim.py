@@ -56,16 +56,18 @@ class SimBackendConfig(BaseModel):
         "pybullet_defaults: PyBullet's defaults (50 iterations, 2 cm), for the bench's reference.",
     )
     static_bodies: Literal["rigid", "multibody"] = Field(
-        "rigid",
-        description="Box, slabs and obstacles as static rigid bodies (cheaper grain contacts) or "
-        "as fixed-base multibodies (PyBullet's createMultiBody default; the bench's reference).",
+        "multibody",
+        description="Box, slabs and obstacles as fixed-base multibodies (PyBullet's createMultiBody "
+        "default) or as static rigid bodies (cheaper grain contacts; fails the bench's physics "
+        "check so far, docs/performance.md).",
     )
     activation_radius_m: float | None = Field(
-        0.25,
+        None,
         gt=0.0,
         le=2.0,
         description="Grains farther than this from the scoop (tip or centre of mass) are frozen "
-        "(static, asleep) until the scoop first comes this close; null simulates every grain.",
+        "(static, asleep) until the scoop first comes this close; null simulates every grain "
+        "(0.25 fails the bench's physics check so far, docs/performance.md).",
     )
     joint_position_gain: float = Field(
         0.3,

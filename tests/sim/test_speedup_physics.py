@@ -41,7 +41,7 @@ def _push(backend, start_xy: tuple[float, float], trial: int) -> dict:
 
 def test_a_frozen_grain_stays_put_and_thaws_into_the_same_body(make_backend):
     """Mass 0 and asleep while frozen; mass and inertia as before once thawed, never asleep."""
-    backend = make_backend("mulch", activation_radius_m=0.05)  # compound (kinked) grains
+    backend = make_backend("mulch", **{**SCENES["fast"], "activation_radius_m": 0.05})  # kinked
     start = pose_from_xyz_rpy([0.45, 0.0, 0.0], 0.0, ATTACK_PITCH_RAD, 0.0)
     backend.prepare_scoop(ScoopSetup(start, 1, 0, "t", pds_region((0.45, 0.0), drag_m=0.05)))
     assert 0 < backend.frozen_grain_count < backend.grain_count
