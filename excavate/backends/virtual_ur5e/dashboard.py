@@ -10,6 +10,7 @@ import logging
 import socket
 
 from excavate.backends.virtual_ur5e.controller import Controller, RobotMode, RuntimeState
+from excavate.backends.virtual_ur5e.sockets import close_abruptly
 
 __all__ = ["DashboardSession", "WELCOME"]
 
@@ -79,11 +80,7 @@ class DashboardSession:
 
     def close(self) -> None:
         """Close the connection abruptly."""
-        try:
-            self._sock.shutdown(socket.SHUT_RDWR)
-        except OSError:
-            pass  # the peer already went away
-        self._sock.close()
+        close_abruptly(self._sock)
 
     def answer(self, line: str) -> tuple[str, bool]:
         """Reply to one dashboard command.

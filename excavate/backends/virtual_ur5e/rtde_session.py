@@ -28,6 +28,7 @@ from excavate.backends.virtual_ur5e.rtde_protocol import (
     frame,
     parse_names,
 )
+from excavate.backends.virtual_ur5e.sockets import close_abruptly
 
 __all__ = ["RtdeSession", "recv_exact"]
 
@@ -103,11 +104,7 @@ class RtdeSession:
         """End the session abruptly (the client sees a reset or EOF)."""
         self._closed.set()
         self._streaming.clear()
-        try:
-            self._sock.shutdown(socket.SHUT_RDWR)
-        except OSError:
-            pass  # already shut down by the peer
-        self._sock.close()
+        close_abruptly(self._sock)
 
     def _send(self, msg_type: int, payload: bytes) -> None:
         with self._send_lock:

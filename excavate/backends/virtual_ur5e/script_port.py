@@ -12,6 +12,7 @@ import logging
 import socket
 
 from excavate.backends.virtual_ur5e.controller import Controller
+from excavate.backends.virtual_ur5e.sockets import close_abruptly
 
 __all__ = ["ScriptSession", "is_complete_program"]
 
@@ -65,8 +66,4 @@ class ScriptSession:
 
     def close(self) -> None:
         """Close the connection abruptly."""
-        try:
-            self._sock.shutdown(socket.SHUT_RDWR)
-        except OSError:
-            pass  # the peer already went away
-        self._sock.close()
+        close_abruptly(self._sock)
