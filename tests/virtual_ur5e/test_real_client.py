@@ -99,7 +99,8 @@ def test_zero_ft_sensor_removes_offset(robot, control, receive):
 def test_force_wall_triggers_protective_stop(robot, control, receive):
     robot.set_force_fn(SpringWall(z0=0.26, stiffness_n_per_m=2000.0))  # 60 N at 30 mm depth
     assert not control.moveL(below(0.15), 0.25, 1.2)  # refused once the stop latches
-    assert receive.isProtectiveStopped()
+    # The receive interface streams on its own connection: its next package may lag the refusal.
+    assert wait_for(receive.isProtectiveStopped)
     assert receive.getSafetyStatusBits() & PROTECTIVE_STOP_BIT
     assert receive.getSafetyMode() == 3
     z = robot.tcp_pose[2]
