@@ -120,11 +120,16 @@ def rich_renderable(report: Report) -> RenderableType:
     return Group(*parts)
 
 
+def rich_to_text(renderable: RenderableType, width: int = 160) -> str:
+    """A rich renderable as plain text, without colour."""
+    console = Console(width=width, record=True, file=io.StringIO(), color_system=None)
+    console.print(renderable)
+    return console.export_text()
+
+
 def render_text(report: Report, width: int = 160) -> str:
     """The rich rendering as plain text (for ``--format table --out DIR``)."""
-    console = Console(width=width, record=True, file=io.StringIO(), color_system=None)
-    console.print(rich_renderable(report))
-    return console.export_text()
+    return rich_to_text(rich_renderable(report), width)
 
 
 # --------------------------------------------------------------------------- Markdown

@@ -8,7 +8,7 @@ import json
 from collections.abc import Callable
 from typing import Any
 
-from rich.console import Console, Group, RenderableType
+from rich.console import Group, RenderableType
 from rich.table import Table
 from rich.text import Text
 
@@ -16,7 +16,7 @@ from excavate.report.formatting import DASH, mean_pm_std, num
 from excavate.report.reference.bar import Check
 from excavate.report.reference.compare import NORM_RULE, SPREAD_RULE, Comparison, Row
 from excavate.report.stats import is_finite
-from excavate.report.tables import latex_escape
+from excavate.report.tables import latex_escape, rich_to_text
 
 HEADERS: tuple[str, ...] = (
     "Method",
@@ -128,9 +128,7 @@ def renderable(comparison: Comparison) -> RenderableType:
 
 def render_text(comparison: Comparison, width: int = 160) -> str:
     """The rich rendering as plain text."""
-    console = Console(width=width, record=True, file=io.StringIO(), color_system=None)
-    console.print(renderable(comparison))
-    return console.export_text()
+    return rich_to_text(renderable(comparison), width)
 
 
 def render_markdown(comparison: Comparison) -> str:
