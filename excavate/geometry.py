@@ -34,6 +34,7 @@ __all__ = [
     "pose_diff",
     "pose_diff_flat",
     "pose_int",
+    "pose_int_flat",
 ]
 
 _EPS_SMALL = 1e-8
@@ -161,12 +162,6 @@ def _mul9(a: list[float], b: list[float]) -> list[float]:
     ]
 
 
-def _rot9(T: np.ndarray) -> list[float]:
-    """The rotation block of a 4x4 pose as 9 row-major floats."""
-    t = T.ravel().tolist()
-    return [t[0], t[1], t[2], t[4], t[5], t[6], t[8], t[9], t[10]]
-
-
 def so3_exp(w: np.ndarray) -> np.ndarray:
     """Rotation matrix of the rotation vector ``w`` (axis * angle), Rodrigues' formula."""
     return np.array(_exp9(float(w[0]), float(w[1]), float(w[2]))).reshape(3, 3)
@@ -237,12 +232,24 @@ def pose_diff_flat(a: list[float], b: list[float]) -> list[float]:
     Returns:
         [x, y, z, rx, ry, rz].
     """
-    # R_to R_from^T, row-major
-    rel = _mul9(
-        [a[0], a[1], a[2], a[4], a[5], a[6], a[8], a[9], a[10]],
-        [b[0], b[4], b[8], b[1], b[5], b[9], b[2], b[6], b[10]],
+    # The 4x4 entries by name (row, column); the last row is always 0 0 0 1.
+    a00, a01, a02, ax, a10, a11, a12, ay, a20, a21, a22, az, _, _, _, _ = a
+    b00, b01, b02, bx, b10, b11, b12, by, b20, b21, b22, bz, _, _, _, _ = b
+    # log(R_to R_from^T): entry (i, j) of the product is row i of R_to dot row j of R_from.
+    rotation = _log9(
+        [
+            a00 * b00 + a01 * b01 + a02 * b02,
+            a00 * b10 + a01 * b11 + a02 * b12,
+            a00 * b20 + a01 * b21 + a02 * b22,
+            a10 * b00 + a11 * b01 + a12 * b02,
+            a10 * b10 + a11 * b11 + a12 * b12,
+            a10 * b20 + a11 * b21 + a12 * b22,
+            a20 * b00 + a21 * b01 + a22 * b02,
+            a20 * b10 + a21 * b11 + a22 * b12,
+            a20 * b20 + a21 * b21 + a22 * b22,
+        ]
     )
-    return [a[3] - b[3], a[7] - b[7], a[11] - b[11], *_log9(rel)]
+    return [ax - bx, ay - by, az - bz, *rotation]
 
 
 def pose_int(T: np.ndarray, psi: np.ndarray | list[float]) -> np.ndarray:
@@ -258,26 +265,41 @@ def pose_int(T: np.ndarray, psi: np.ndarray | list[float]) -> np.ndarray:
     Returns:
         ndarray(4, 4), a new pose.
     """
-    t = T.ravel().tolist()
-    px, py, pz, wx, wy, wz = psi.tolist() if isinstance(psi, np.ndarray) else psi
-    r = _mul9(_exp9(wx, wy, wz), [t[0], t[1], t[2], t[4], t[5], t[6], t[8], t[9], t[10]])
-    return np.array(
-        [
-            r[0],
-            r[1],
-            r[2],
-            t[3] + px,
-            r[3],
-            r[4],
-            r[5],
-            t[7] + py,
-            r[6],
-            r[7],
-            r[8],
-            t[11] + pz,
-            0.0,
-            0.0,
-            0.0,
-            1.0,
-        ]
-    ).reshape(4, 4)
+    flat = pose_int_flat(T.ravel().tolist(), psi.tolist() if isinstance(psi, np.ndarray) else psi)
+    return np.array(flat).reshape(4, 4)
+
+
+def pose_int_flat(t: list[float], psi: list[float]) -> list[float]:
+    """:func:`pose_int` on a pose given as 16 row-major floats, returning 16 floats.
+
+    The control step's form, like :func:`pose_diff_flat`.
+
+    Args:
+        t: T as ``T.ravel().tolist()``.
+        psi: 6 floats ordered [x, y, z, rx, ry, rz].
+
+    Returns:
+        The new pose as 16 row-major floats.
+    """
+    t00, t01, t02, tx, t10, t11, t12, ty, t20, t21, t22, tz, _, _, _, _ = t
+    px, py, pz, wx, wy, wz = psi
+    # exp(psi_rot^) R: entry (i, j) is row i of exp(psi_rot^) dot column j of R.
+    e00, e01, e02, e10, e11, e12, e20, e21, e22 = _exp9(wx, wy, wz)
+    return [
+        e00 * t00 + e01 * t10 + e02 * t20,
+        e00 * t01 + e01 * t11 + e02 * t21,
+        e00 * t02 + e01 * t12 + e02 * t22,
+        tx + px,
+        e10 * t00 + e11 * t10 + e12 * t20,
+        e10 * t01 + e11 * t11 + e12 * t21,
+        e10 * t02 + e11 * t12 + e12 * t22,
+        ty + py,
+        e20 * t00 + e21 * t10 + e22 * t20,
+        e20 * t01 + e21 * t11 + e22 * t21,
+        e20 * t02 + e21 * t12 + e22 * t22,
+        tz + pz,
+        0.0,
+        0.0,
+        0.0,
+        1.0,
+    ]

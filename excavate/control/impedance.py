@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from excavate.config.experiment import ImpedanceConfig
-from excavate.geometry import pose_diff_flat, pose_int
+from excavate.geometry import pose_diff_flat, pose_int_flat
 
 
 @dataclass(frozen=True)
@@ -74,8 +74,13 @@ class AdmittanceController:
         self._dt_over_m = (dt_s / gains.mass).tolist()
         self._k = gains.stiffness.tolist()
         self._damping_factor = (1.0 / (1.0 + dt_s * gains.damping / gains.mass)).tolist()
-        self.pose = np.eye(4)
+        self.pose_flat = np.eye(4).ravel().tolist()
         self._v = [0.0] * 6
+
+    @property
+    def pose(self) -> np.ndarray:
+        """The commanded pose (4x4), a copy of :attr:`pose_flat` (16 row-major floats)."""
+        return np.array(self.pose_flat).reshape(4, 4)
 
     @property
     def velocity(self) -> np.ndarray:
@@ -84,7 +89,7 @@ class AdmittanceController:
 
     def reset(self, pose: np.ndarray) -> None:
         """Start at rest at ``pose`` (the measured pose at the start of a scoop)."""
-        self.pose = np.array(pose, dtype=float)
+        self.pose_flat = np.asarray(pose, dtype=float).ravel().tolist()
         self._v = [0.0] * 6
 
     def step(self, target: np.ndarray, wrench: np.ndarray) -> np.ndarray:
@@ -97,10 +102,28 @@ class AdmittanceController:
         Returns:
             The new commanded pose (4x4).
         """
-        e = pose_diff_flat(target.ravel().tolist(), self.pose.ravel().tolist())
-        f = wrench.tolist()
-        v, k, dt_m, damp, dt = self._v, self._k, self._dt_over_m, self._damping_factor, self.dt_s
-        for i in range(6):
-            v[i] = (v[i] + dt_m[i] * (f[i] + k[i] * e[i])) * damp[i]
-        self.pose = pose_int(self.pose, [vi * dt for vi in v])
+        self.step_flat(target.ravel().tolist(), np.asarray(wrench, dtype=float).tolist())
         return self.pose
+
+    def step_flat(self, target: list[float], wrench: list[float]) -> list[float]:
+        """:meth:`step` on a target given as 16 row-major floats: the control loop's form.
+
+        Args:
+            target: the target pose as ``target.ravel().tolist()``.
+            wrench: [fx, fy, fz, tx, ty, tz] as floats.
+
+        Returns:
+            The new commanded pose as 16 row-major floats (also :attr:`pose_flat`).
+        """
+        e = pose_diff_flat(target, self.pose_flat)
+        dt = self.dt_s
+        # v <- (v + dt (f + K e) / M) / (1 + dt B / M), per axis
+        self._v = v = [
+            (v_i + dt_m_i * (f_i + k_i * e_i)) * damp_i
+            for v_i, dt_m_i, f_i, k_i, e_i, damp_i in zip(
+                self._v, self._dt_over_m, wrench, self._k, e, self._damping_factor, strict=True
+            )
+        ]
+        # T <- int(T, v dt)
+        self.pose_flat = pose_int_flat(self.pose_flat, [v_i * dt for v_i in v])
+        return self.pose_flat

@@ -22,7 +22,7 @@ from scipy.spatial.transform import Rotation
 from excavate.backends.base import Backend, ScoopSetup
 from excavate.config.experiment import Condition, ImpedanceConfig, RAICConfig
 from excavate.control.impedance import AdmittanceController, ImpedanceGains
-from excavate.control.raic import RAICParams, attractor_step
+from excavate.control.raic import RAICParams, attractor_step_flat
 from excavate.trajectory import PHASES, Trajectory
 
 SETTLE_S = 0.5  # hold the final target this long after the plan ends
@@ -71,24 +71,38 @@ class ScoopResult:
 
 
 class TargetPolicy:
-    """Where the admittance spring pulls: the plan (impedance) or RAIC's attractor."""
+    """Where the admittance spring pulls: the plan (impedance) or RAIC's attractor.
+
+    Poses are 16 row-major floats (``T.ravel().tolist()``), the control step's form.
+    """
 
     def __init__(self, controller: ImpedanceConfig | RAICConfig) -> None:
         self._raic = (
             RAICParams.from_config(controller) if isinstance(controller, RAICConfig) else None
         )
-        self.attractor = np.eye(4)
+        self.attractor = np.eye(4).ravel().tolist()
 
     def reset(self, measured_pose: np.ndarray) -> None:
         """T_att_0 = T_0, the measured pose at the start."""
-        self.attractor = np.array(measured_pose, dtype=float)
+        self.attractor = np.asarray(measured_pose, dtype=float).ravel().tolist()
 
-    def step(self, plan: np.ndarray, plan_next: np.ndarray, wrench: np.ndarray) -> np.ndarray:
-        """The target for the next period."""
+    def step(self, plan: list[float], plan_next: list[float], wrench: list[float]) -> list[float]:
+        """The target for the next period.
+
+        Args:
+            plan: the planned pose at t (16 floats).
+            plan_next: the planned pose at t + 1 (16 floats).
+            wrench: the measured wrench (6 floats).
+
+        Returns:
+            The attractor at t + 1 (16 floats): ``plan_next`` for impedance control.
+        """
         if self._raic is None:
             self.attractor = plan_next
         else:
-            self.attractor = attractor_step(self.attractor, plan, plan_next, wrench, self._raic)
+            self.attractor = attractor_step_flat(
+                self.attractor, plan, plan_next, wrench, self._raic
+            )
         return self.attractor
 
 
@@ -118,11 +132,15 @@ def run_scoop(
     plan = trajectory.poses
     n_plan = len(plan)
     n_total = n_plan + int(round(SETTLE_S / dt))
-    # Poses are stored raw (rotation and position blocks) and turned into rotation vectors after
-    # the scoop, in one vectorised pass: the loop body stays cheap.
-    poses_buf = np.zeros((n_total, 4, 3, 4))
+    # The plan as 16 row-major floats per sample, converted once: the loop body works on floats.
+    plan_flat = plan.reshape(n_plan, 16).tolist()
+    # Per period the loop stores the attractor and the command (16 floats each), the measured
+    # pose's rotation and position rows and the wrench. After the scoop the plan and the phase of
+    # each period are looked up by sample index and every pose is turned into a rotation vector
+    # in one vectorised pass: the loop body stays cheap.
+    targets_buf = np.zeros((n_total, 2, 16))
+    measured_buf = np.zeros((n_total, 3, 4))
     wrench_buf = np.zeros((n_total, 6))
-    phases: list[str] = []
 
     admittance = AdmittanceController(ImpedanceGains.from_config(condition.controller), dt)
     policy = TargetPolicy(condition.controller)
@@ -138,22 +156,19 @@ def run_scoop(
     for i in range(n_total):
         obs = backend.read()
         k = min(i, n_plan - 1)
-        _guard(obs.pose, obs.wrench)
-        slot = poses_buf[i]
-        slot[0] = plan[k][:3]
-        slot[1] = policy.attractor[:3]
-        slot[2] = admittance.pose[:3]
-        slot[3] = obs.pose[:3]
-        wrench_buf[i] = obs.wrench
-        phases.append(PHASES[trajectory.phase_index[k]])
+        wrench = obs.wrench.tolist()
+        _guard(obs.pose, wrench)
+        targets_buf[i] = (policy.attractor, admittance.pose_flat)
+        measured_buf[i] = obs.pose[:3]
+        wrench_buf[i] = wrench
         if obs.pstop:
             pstop_index = i
             stop_reason = "protective stop"
             break
         if i == n_total - 1:
             break
-        target = policy.step(plan[k], plan[min(i + 1, n_plan - 1)], obs.wrench)
-        backend.command(admittance.step(target, obs.wrench))
+        target = policy.step(plan_flat[k], plan_flat[min(i + 1, n_plan - 1)], wrench)
+        backend.command(np.array(admittance.step_flat(target, wrench)).reshape(4, 4))
         now = time.perf_counter()
         periods[i] = now - last
         last = now
@@ -168,9 +183,14 @@ def run_scoop(
     volume = backend.measure_volume()
     executed = min(pstop_index if pstop_index is not None else n_plan - 1, n_plan - 1)
     completion = 100.0 * executed / (n_plan - 1) if pstop_index is not None else 100.0
+    k = np.minimum(np.arange(n), n_plan - 1)  # the plan sample of each period
+    poses = np.empty((n, 4, 3, 4))
+    poses[:, 0] = plan[k, :3]
+    poses[:, 1:3] = targets_buf[:n].reshape(n, 2, 4, 4)[:, :, :3]
+    poses[:, 3] = measured_buf[:n]
     return ScoopResult(
-        rows=_rows(dt, poses_buf[:n], wrench_buf[:n]),
-        phases=phases,
+        rows=_rows(dt, poses, wrench_buf[:n]),
+        phases=[PHASES[j] for j in trajectory.phase_index[k].tolist()],
         pstop=pstop_index is not None,
         pstop_index=pstop_index,
         completion_pct=completion,
@@ -181,9 +201,9 @@ def run_scoop(
     )
 
 
-def _guard(pose: np.ndarray, wrench: np.ndarray) -> None:
-    # A NaN or an infinity anywhere makes the sum non-finite: one check per array.
-    if not (math.isfinite(pose.sum()) and math.isfinite(wrench.sum())):
+def _guard(pose: np.ndarray, wrench: list[float]) -> None:
+    # A NaN or an infinity anywhere makes the sum non-finite: one check per pose and wrench.
+    if not (math.isfinite(pose.sum()) and math.isfinite(sum(wrench))):
         raise NonFiniteInputError(
             "non-finite pose or wrench from the backend: the scoop was stopped at once"
         )

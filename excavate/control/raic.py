@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from excavate.config.experiment import RAICConfig
-from excavate.geometry import pose_diff_flat, pose_int
+from excavate.geometry import pose_diff_flat, pose_int_flat
 
 
 @dataclass(frozen=True)
@@ -117,7 +117,7 @@ def attractor_step(
 
     With d = d(T_plan(t+1), T_plan(t)) and e = d(T_plan(t), T_att(t)):
     D = diag(max(phi_i(f_i), varphi_i)), F = diag(max(phi^fb_i(f_i), varphi_i)) (paper eqs.
-    "fullDamp", "fullFbDamp"). Written axis by axis on floats: it runs every 2 ms.
+    "fullDamp", "fullFbDamp"). The control loop calls :func:`attractor_step_flat` directly.
 
     Args:
         T_att: 4x4 attractor pose at t.
@@ -129,15 +129,59 @@ def attractor_step(
     Returns:
         The attractor pose at t + 1 (4x4).
     """
-    plan = T_plan.ravel().tolist()
-    d = pose_diff_flat(T_plan_next.ravel().tolist(), plan)
-    e = pose_diff_flat(plan, T_att.ravel().tolist())
-    f = np.asarray(wrench, dtype=float).tolist()
+    flat = attractor_step_flat(
+        T_att.ravel().tolist(),
+        T_plan.ravel().tolist(),
+        T_plan_next.ravel().tolist(),
+        np.asarray(wrench, dtype=float).tolist(),
+        params,
+    )
+    return np.array(flat).reshape(4, 4)
+
+
+def attractor_step_flat(
+    att: list[float],
+    plan: list[float],
+    plan_next: list[float],
+    wrench: list[float],
+    params: RAICParams,
+) -> list[float]:
+    """:func:`attractor_step` on poses given as 16 row-major floats: the 500 Hz form.
+
+    Written axis by axis on floats, with :func:`load_damping`, :func:`exit_gain` and
+    :func:`gate_feedforward` inlined (same operations, same results): it runs every 2 ms.
+
+    Args:
+        att: T_att(t) as ``T_att.ravel().tolist()``.
+        plan: T_plan(t), likewise.
+        plan_next: T_plan(t + 1), likewise.
+        wrench: [fx, fy, fz, tx, ty, tz] as floats.
+        params: cut-offs and scales.
+
+    Returns:
+        T_att(t + 1) as 16 row-major floats.
+    """
+    d = pose_diff_flat(plan_next, plan)
+    e = pose_diff_flat(plan, att)
     c, s, c_fb, s_fb = params._lists
-    step = [0.0] * 6
-    for i in range(6):
-        exit_term = exit_gain(f[i], e[i])
-        feedforward = max(load_damping(f[i], c[i], s[i]), exit_term)  # lambda_i
-        feedback = max(load_damping(f[i], c_fb[i], s_fb[i]), exit_term)  # lambda^fb_i
-        step[i] = feedforward * gate_feedforward(d[i], e[i]) + feedback * e[i]
-    return pose_int(T_att, step)
+    step = []
+    for f_i, e_i, d_i, c_i, s_i, c_fb_i, s_fb_i in zip(wrench, e, d, c, s, c_fb, s_fb, strict=True):
+        # Each "x if x > 0.0 else 0.0" is max(0.0, x), and "a if a > b else b" is max(b, a),
+        # written out because the builtin's call costs more than the comparison.
+        # varphi_i = max(0, tanh(f_i e_i)) (eq. "exit")
+        exit_term = math.tanh(f_i * e_i)
+        exit_term = exit_term if exit_term > 0.0 else 0.0
+        # phi_i = clip(1 - s_i max(|f_i| - c_i, 0), 0, 1) (eq. "Damping function")
+        excess = abs(f_i) - c_i
+        phi = 1.0 if excess <= 0.0 else 1.0 - s_i * excess
+        phi = phi if phi > 0.0 else 0.0
+        # phi^fb_i, the same with the feedback cut-off and scale
+        excess = abs(f_i) - c_fb_i
+        phi_fb = 1.0 if excess <= 0.0 else 1.0 - s_fb_i * excess
+        phi_fb = phi_fb if phi_fb > 0.0 else 0.0
+        feedforward = exit_term if exit_term > phi else phi  # lambda_i = max(phi_i, varphi_i)
+        feedback = exit_term if exit_term > phi_fb else phi_fb  # lambda^fb_i
+        # d'_i = d_i * min(1 + sign(d_i e_i), 1): the planned step, gated
+        gated = d_i if d_i * e_i >= 0.0 else 0.0
+        step.append(feedforward * gated + feedback * e_i)
+    return pose_int_flat(att, step)
