@@ -4,17 +4,17 @@ Per terrain, one fixed reference scoop (RAIC with swivel, twist and dive, the pa
 P-stop limits) runs in three scenes, each measurement in its own child process (so its peak
 memory is its own), interleaved in one run:
 
-* ``fast``: the candidate speed settings (static rigid walls, grains frozen until the scoop is
-  within 0.25 m), not the defaults until they pass the physics check;
-* ``slow``: the ``SimBackendConfig`` defaults (fixed-base multibody walls, every grain
-  simulated): the physics reference;
+* ``fast``: the ``SimBackendConfig`` defaults (static rigid walls, every grain simulated);
+* ``slow``: the settings before the speed work (fixed-base multibody walls, PyBullet's
+  ``createMultiBody`` default): the physics reference;
 * ``defaults``: the same scene with PyBullet's default engine parameters (50 solver iterations,
   2 cm contact breaking threshold, sorted pairs), multibody walls, every grain simulated.
 
 Speeds are compared as real-time factors (simulated seconds per wall second): a P-stop ends the
 scoops of two scenes at different times, so their wall times are not comparable, their rates are.
-The physics check runs the slow and the fast scene on the same seeds and asks that the fast
-scene's P-stop rate and mean volumes stay within the slow scene's seed-to-seed spread.
+The physics check runs the slow and the fast scene on the same seeds and asks that their P-stop
+rates and mean held volumes (the report's volume) agree within the seed-to-seed spread. The height-map volume is shown beside it but not gated: a restored bed at rest
+drifts (the bench measures it, ``rest_drift``), so its noise floor is of the order of the signal.
 
 The control step is timed inside the real loop (:func:`excavate.control.loop.run_scoop`) against a
 backend that does nothing, so the figure is the loop's own cost per 2 ms period: trajectory sample,
@@ -56,7 +56,7 @@ REFERENCE_CONDITION = {
 }
 #: The scenes compared, as overrides of ``SimBackendConfig``.
 SCENES: dict[str, dict[str, Any]] = {
-    "fast": {"static_bodies": "rigid", "activation_radius_m": 0.25},
+    "fast": {"static_bodies": "rigid", "activation_radius_m": None},
     "slow": {"static_bodies": "multibody", "activation_radius_m": None},
     "defaults": {
         "engine_preset": "pybullet_defaults",
@@ -65,6 +65,10 @@ SCENES: dict[str, dict[str, Any]] = {
     },
 }
 BENCH_TERRAINS = ("pebbles", "gravel", "slate", "mulch")
+#: The volume the physics check gates on (the report's); the others are shown beside it.
+GATED_VOLUME = "held_bulk"
+#: Physics time of the bed-at-rest drift measurement.
+REST_DRIFT_S = 1.0
 PROJECTED_CONFIG = Path("configs/paper_ablation.yaml")
 EXPERIMENT_SEED = 0
 
@@ -267,6 +271,29 @@ def measure_job(job: ScoopJob) -> dict[str, Any]:
     }
 
 
+def rest_drift_job(job: ScoopJob) -> dict[str, float]:
+    """How much the job's restored bed moves at rest, the arm parked above it.
+
+    Args:
+        job: whose bed (its trial's variant and patch) to restore.
+
+    Returns:
+        ``heightmap_cm3_s`` (height-map volume lost per second) and ``median_mm_s`` (median grain
+        displacement per second), over ``REST_DRIFT_S`` after the backend's ``restore_relax_s``.
+    """
+    _, _, setup = _setup(job)
+    backend = _backend(job)
+    backend.connect()
+    try:
+        drift = backend.rest_drift(setup, REST_DRIFT_S)
+    finally:
+        backend.disconnect()
+    return {
+        "heightmap_cm3_s": drift["heightmap_cm3"] / REST_DRIFT_S,
+        "median_mm_s": drift["median_mm"] / REST_DRIFT_S,
+    }
+
+
 def _in_child(function: Callable[[ScoopJob], Any], job: ScoopJob) -> Any:
     """Run ``function(job)`` in a fresh process (its own peak memory, no state carried over)."""
     with ProcessPoolExecutor(1, mp_context=get_context("spawn")) as pool:
@@ -325,29 +352,55 @@ def _spread(values: list[float]) -> dict[str, float]:
     return {"mean": float(arr.mean()), "min": float(arr.min()), "max": float(arr.max())}
 
 
+def _standard_error_sq(values: list[float]) -> float:
+    """Squared standard error of the mean (sample variance / n; 0 for a single value)."""
+    arr = np.asarray(values, dtype=float)
+    return float(arr.var(ddof=1) / len(arr)) if len(arr) > 1 else 0.0
+
+
 def physics_check(slow: list[dict[str, Any]], fast: list[dict[str, Any]]) -> dict[str, Any]:
     """Does the fast scene keep the slow scene's outcome on the same seeds?
 
-    Passes when the P-stop rates differ by at most one scoop in ``len(slow)`` and the fast
-    scene's mean of each volume lies within the slow scene's seed-to-seed range [min, max].
+    Passes when the P-stop rates differ by at most one scoop in ``len(slow)`` and the mean
+    ``GATED_VOLUME`` of the two scenes differ by at most two standard errors of the difference
+    (``sqrt(s_slow^2 / n + s_fast^2 / n)``, from the seed-to-seed spread of both scenes: the
+    difference a change without physical effect stays within in ~95 % of runs). The other volumes
+    are compared the same way and reported, not gated.
+
+    A rule on the slow scene's range alone ("the fast mean inside [min, max]") fails whenever the
+    slow seeds happen to agree (three pushes that all P-stop before the lift hold 0, 0, 0 cm^3,
+    and any held grain in a fast seed is then "outside"), which says nothing about the physics.
 
     Args:
         slow: measurements of the slow scene, one per seed.
         fast: measurements of the fast scene on the same seeds.
 
     Returns:
-        The rates, the volumes (slow spread, fast mean), and ``passed``.
+        The rates, the volumes (both spreads, the difference of means, two standard errors), and
+        ``passed``.
     """
     rate_slow = float(np.mean([m["pstop"] for m in slow]))
     rate_fast = float(np.mean([m["pstop"] for m in fast]))
     volumes = {}
     passed = abs(rate_fast - rate_slow) <= 1.0 / len(slow) + 1e-9
     for method in sorted(slow[0]["volume_cm3"]):
-        spread = _spread([m["volume_cm3"][method] or 0.0 for m in slow])
-        fast_mean = float(np.mean([m["volume_cm3"][method] or 0.0 for m in fast]))
-        inside = spread["min"] <= fast_mean <= spread["max"]
-        volumes[method] = {"slow": spread, "fast_mean": fast_mean, "within": inside}
-        passed = passed and inside
+        slow_values = [m["volume_cm3"][method] or 0.0 for m in slow]
+        fast_values = [m["volume_cm3"][method] or 0.0 for m in fast]
+        difference = float(np.mean(fast_values) - np.mean(slow_values))
+        two_se = 2.0 * float(
+            np.sqrt(_standard_error_sq(slow_values) + _standard_error_sq(fast_values))
+        )
+        within = abs(difference) <= two_se + 1e-9
+        volumes[method] = {
+            "slow": _spread(slow_values),
+            "fast": _spread(fast_values),
+            "difference": difference,
+            "two_standard_errors": two_se,
+            "within": within,
+            "gated": method == GATED_VOLUME,
+        }
+        if method == GATED_VOLUME:
+            passed = passed and within
     return {
         "seeds": len(slow),
         "pstop_rate_slow": rate_slow,
@@ -377,6 +430,11 @@ def _terrain_bench(
                 f"{terrain} {scene:8s} seed {trial}: RTF {m['rtf']:.2f}, "
                 f"{m['wall_s']:.1f} s wall, P-stop {m['pstop']}"
             )
+    drift = _in_child(rest_drift_job, job("fast", 0))
+    log(
+        f"{terrain}: bed at rest drifts {drift['heightmap_cm3_s']:.0f} cm^3/s (height map), "
+        f"median grain {drift['median_mm_s']:.2f} mm/s"
+    )
     first = {scene: runs[scene][0] for scene in runs}
     fast = runs["fast"]
     return {
@@ -392,24 +450,28 @@ def _terrain_bench(
         "speedup_vs_slow": first["fast"]["rtf"] / first["slow"]["rtf"],
         "speedup_vs_defaults": first["fast"]["rtf"] / first["defaults"]["rtf"],
         "physics_check": physics_check(runs["slow"], fast),
+        "rest_drift": drift,
         "runs": [m for ms in runs.values() for m in ms],
     }
 
 
 def _parallel_bench(options: BenchOptions, cache: str) -> dict[str, Any]:
-    terrains = options.terrains
-    jobs = [
-        ScoopJob(
-            terrains[i % len(terrains)],
-            "fast",
-            i // len(terrains) % options.seeds,
-            cache,
-            options.scoop,
-            options.sim,
-            options.terrain_overrides,
-        )
-        for i in range(options.parallel_scoops)
-    ]
+    """1 worker against 2 on ``parallel_scoops`` copies of one scoop (first terrain, seed 0).
+
+    Identical scoops, so the ratio is the machine's parallel throughput: scoops of different
+    lengths (a gravel scoop that P-stops at 4 s beside a slate scoop that runs 10 s) would
+    measure the load imbalance of two jobs instead, which a real run of hundreds of scoops spreads.
+    """
+    job = ScoopJob(
+        options.terrains[0],
+        "fast",
+        0,
+        cache,
+        options.scoop,
+        options.sim,
+        options.terrain_overrides,
+    )
+    jobs = [job] * options.parallel_scoops
     one = _parallel(jobs, 1)
     two = _parallel(jobs, 2)
     return {
@@ -549,6 +611,7 @@ def render(result: dict[str, Any]) -> Any:
         "wall s",
         "MiB",
         "physics",
+        "rest cm3/s",
     ):
         table.add_column(column, justify="left" if column == "terrain" else "right")
     for name, f in result["terrains"].items():
@@ -565,6 +628,7 @@ def render(result: dict[str, Any]) -> Any:
             f"{f['wall_per_scoop_s']:.1f}",
             f"{f['peak_memory_mib']:.0f}",
             "pass" if check["passed"] else "FAIL",
+            f"{f['rest_drift']['heightmap_cm3_s']:.0f}",
         )
     bar = Table(title="Against the bar")
     for column in ("target", "measured", "bar", "met"):

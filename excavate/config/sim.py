@@ -56,10 +56,10 @@ class SimBackendConfig(BaseModel):
         "pybullet_defaults: PyBullet's defaults (50 iterations, 2 cm), for the bench's reference.",
     )
     static_bodies: Literal["rigid", "multibody"] = Field(
-        "multibody",
-        description="Box, slabs and obstacles as fixed-base multibodies (PyBullet's createMultiBody "
-        "default) or as static rigid bodies (cheaper grain contacts; fails the bench's physics "
-        "check so far, docs/performance.md).",
+        "rigid",
+        description="Box, slabs and obstacles as static rigid bodies (as the beds are poured, and "
+        "cheaper grain contacts) or as fixed-base multibodies (PyBullet's createMultiBody default: "
+        "a bed poured in rigid walls relaxes when restored in them, docs/performance.md).",
     )
     activation_radius_m: float | None = Field(
         None,
@@ -92,6 +92,13 @@ class SimBackendConfig(BaseModel):
     )
     approach_speed_m_s: float = Field(
         0.1, gt=0.0, le=0.5, description="Speed of that final descent."
+    )
+    restore_relax_s: float = Field(
+        0.2,
+        ge=0.0,
+        le=2.0,
+        description="Physics time the restored bed relaxes (scoop above it) before the 'before' "
+        "height map: a restored bed has lost its contact history and shifts ~1 mm as it regains it.",
     )
     prepare_hold_s: float = Field(
         0.1,

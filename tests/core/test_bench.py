@@ -48,9 +48,11 @@ def test_bench_produces_every_figure(tmp_path):
         "speedup_vs_slow",
         "speedup_vs_defaults",
         "physics_check",
+        "rest_drift",
         "runs",
     ):
         assert key in gravel, key
+    assert set(gravel["rest_drift"]) == {"heightmap_cm3_s", "median_mm_s"}
     assert set(gravel["rtf"]) == {"fast", "slow", "defaults"}
     assert {run["scene"] for run in gravel["runs"]} == {"fast", "slow", "defaults"}
     assert set(result["parallel"]) == {
@@ -75,6 +77,25 @@ def test_physics_check_compares_against_the_seed_spread():
     assert physics_check(slow, [m(True, 15.0), m(False, 25.0), m(False, 20.0)])["passed"]
     assert not physics_check(slow, [m(True, 45.0), m(True, 40.0), m(True, 50.0)])["passed"]
     assert not physics_check(slow, [m(False, 20.0)] * 3)["passed"]  # P-stop rate 2/3 -> 0
+    # Slow seeds that agree exactly (all held nothing) do not fail a fast scene by themselves.
+    nothing = [m(True, 0.0)] * 3
+    assert physics_check(nothing, [m(True, 0.0), m(True, 0.0), m(True, 60.0)])["passed"]
+
+
+def test_physics_check_gates_on_the_held_volume_only():
+    """The height map is reported beside the held volume, but a drifting bed does not fail it."""
+
+    def m(held, heightmap):
+        return {"pstop": True, "volume_cm3": {"held_bulk": held, "heightmap": heightmap}}
+
+    slow = [m(10.0, 100.0), m(30.0, 120.0)]
+    check = physics_check(slow, [m(20.0, 900.0), m(20.0, 800.0)])
+    assert check["passed"]
+    heightmap = check["volume_cm3"]["heightmap"]
+    assert heightmap["difference"] == pytest.approx(740.0)
+    assert heightmap["two_standard_errors"] == pytest.approx(2 * (200.0 / 2 + 5000.0 / 2) ** 0.5)
+    assert not heightmap["within"] and not heightmap["gated"]
+    assert not physics_check(slow, [m(50.0, 110.0), m(60.0, 110.0)])["passed"]
 
 
 def test_bench_refuses_an_unknown_terrain():

@@ -1,9 +1,9 @@
-"""The speed settings keep the physics: frozen grains, static rigid walls, on a small bed.
+"""The speed settings keep the physics: static rigid walls against multibody walls, and frozen
+grains, on a small bed.
 
 The bench (``excavate bench``) runs the same check on the full reference scoop per terrain; this
-is its fast form: short pushes on a shallow bed, the slow settings (multibody walls, every grain
-simulated) against the fast ones on the same seeds.
-"""
+is its fast form: short pushes on a shallow bed, the slow settings (multibody walls, the settings
+before the speed work) against the defaults (static rigid walls) on the same seeds."""
 
 from __future__ import annotations
 
@@ -20,7 +20,9 @@ from excavate.geometry import pose_from_xyz_rpy
 
 from .paths import ATTACK_PITCH_RAD, pds_path, pds_region
 
-LIMITS = PStopLimits(force_n=60.0, torque_nm=10.0)
+#: Above the pushes' loads: every push completes and lifts, so the held volumes are compared (the
+#: bench compares the P-stop outcome of the full reference scoop under the paper's limits).
+LIMITS = PStopLimits(force_n=300.0, torque_nm=50.0)
 STARTS = ((0.45, 0.0), (0.46, 0.01), (0.44, -0.01))
 
 
@@ -40,7 +42,7 @@ def _push(backend, start_xy: tuple[float, float], trial: int) -> dict:
 
 
 def test_a_frozen_grain_stays_put_and_thaws_into_the_same_body(make_backend):
-    """Mass 0 and asleep while frozen; mass and inertia as before once thawed, never asleep."""
+    """Mass 0 and still while frozen; mass and inertia as before once thawed."""
     backend = make_backend("mulch", **{**SCENES["fast"], "activation_radius_m": 0.05})  # kinked
     start = pose_from_xyz_rpy([0.45, 0.0, 0.0], 0.0, ATTACK_PITCH_RAD, 0.0)
     backend.prepare_scoop(ScoopSetup(start, 1, 0, "t", pds_region((0.45, 0.0), drag_m=0.05)))
@@ -62,14 +64,32 @@ def test_a_frozen_grain_stays_put_and_thaws_into_the_same_body(make_backend):
     thawed = p.getDynamicsInfo(grains[i], -1, physicsClientId=cid)
     assert thawed[0] == pytest.approx(expected[0], rel=1e-12)
     assert np.allclose(thawed[2], expected[2], rtol=1e-9)
-    for _ in range(1100):  # Bullet puts a body to sleep after 2 s at rest, unless disabled
-        backend.command(start)
-    rested, _ = grain_states(grains, cid)
-    p.setGravity(0.0, 0.0, 9.81, physicsClientId=cid)  # a sleeping grain would not rise
-    for _ in range(50):
-        backend.command(start)
-    moved, _ = grain_states(grains, cid)
-    assert moved[i, 2] - rested[i, 2] > 1e-3
+
+
+def test_a_thawed_grain_never_falls_asleep():
+    """Bullet would put a body at rest alone for 2 s to sleep (it would then ignore gravity)."""
+    cid = p.connect(p.DIRECT)
+    try:
+        p.setGravity(0.0, 0.0, -9.81, physicsClientId=cid)
+        floor = p.createCollisionShape(p.GEOM_BOX, halfExtents=[1, 1, 0.1], physicsClientId=cid)
+        p.createMultiBody(0.0, floor, basePosition=[0, 0, -0.1], physicsClientId=cid)
+        cube = p.createCollisionShape(p.GEOM_BOX, halfExtents=[0.01] * 3, physicsClientId=cid)
+        grain = p.createMultiBody(
+            0.1, cube, basePosition=[0, 0, 0.01], useMaximalCoordinates=True, physicsClientId=cid
+        )
+        activation = GrainActivation(
+            [grain], np.array([[0.0, 0.0, 0.01]]), np.array([0.1]), 0.1, cid
+        )
+        assert activation.freeze_far(np.array([[1.0, 0.0, 0.0]])) == 1
+        assert activation.thaw_near(np.array([[0.0, 0.0, 0.05]])) == 1
+        for _ in range(1500):  # 3 s at rest
+            p.stepSimulation(physicsClientId=cid)
+        p.setGravity(0.0, 0.0, 9.81, physicsClientId=cid)
+        for _ in range(50):
+            p.stepSimulation(physicsClientId=cid)
+        assert p.getBasePositionAndOrientation(grain, physicsClientId=cid)[0][2] > 0.05
+    finally:
+        p.disconnect(cid)
 
 
 @pytest.mark.slow

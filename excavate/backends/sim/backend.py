@@ -41,6 +41,8 @@ from excavate.config.terrain import TerrainPreset
 
 #: IK seed for the first pose of a scoop: elbow up, wrist over the box, tool pointing down.
 HOME_Q_RAD = (2.9, -1.2, 1.8, -1.5, -1.7, 1.4)
+#: The arm straight up, far above the bed (``rest_drift``).
+PARKED_Q_RAD = (0.0, -math.pi / 2, 0.0, -math.pi / 2, 0.0, 0.0)
 ESCAPE_CHECK_PERIODS = 50
 ESCAPE_MARGIN_M = 0.05
 INITIAL_IK_ITERATIONS = 200
@@ -288,8 +290,9 @@ class SimBackend(Backend):
 
     def prepare_scoop(self, setup: ScoopSetup) -> Observation:
         """Rebuild the world from the cached bed of variant ``trial % bed_variants``, place the tip
-        ``approach_height_m`` above the start pose (joint states set from IK), lower it onto the
-        start pose, hold briefly.
+        ``approach_height_m`` above the start pose (joint states set from IK), let the bed relax
+        ``restore_relax_s``, take the 'before' height map, lower the tip onto the start pose, hold
+        briefly.
 
         Args:
             setup: the scoop's start pose, seed, trial and planned region.
@@ -298,12 +301,7 @@ class SimBackend(Backend):
             The first observation (t_s = 0).
         """
         cid = self._cid
-        patch = patch_for_region(
-            setup.region_xy_m, self.config, self.surface_z_m, self.terrain.bed.fill_height_m
-        )
-        variant = setup.trial % self.config.bed_variants
-        bed = load_or_pour_bed(self.terrain, variant, patch, self.config, self.cache_dir)
-        self._build_world(patch, bed)
+        patch, bed = self._restore_bed(setup)
         approach = setup.start_pose.copy()
         approach[2, 3] += self.config.approach_height_m
         q = solve_ik(
@@ -313,11 +311,13 @@ class SimBackend(Backend):
             p.resetJointState(self._arm, j, float(q[j]), 0.0, physicsClientId=cid)
         self._q_cmd = q
         self._set_joint_targets(q, np.zeros(6))
+        self._step_physics(self.config.restore_relax_s)
         self._activation = None
         if self.config.activation_radius_m is not None and self._grains:
             masses = np.array([s.mass_kg for s in bed.shapes])[bed.shape_index]
+            relaxed, _ = grain_states(self._grains, cid)
             self._activation = GrainActivation(
-                self._grains, bed.positions, masses, self.config.activation_radius_m, cid
+                self._grains, relaxed, masses, self.config.activation_radius_m, cid
             )
             T, com = self._tip_state()
             self._activation.freeze_far(np.stack([T[:3, 3], com]))
@@ -337,6 +337,57 @@ class SimBackend(Backend):
         self._t_s, self._periods = 0.0, 0
         self._obs = Observation(0.0, T, self._obs.wrench, False)
         return self._obs
+
+    def _restore_bed(self, setup: ScoopSetup) -> tuple[Patch, SettledBed]:
+        """A fresh world holding the cached bed of the scoop's variant and patch."""
+        patch = patch_for_region(
+            setup.region_xy_m, self.config, self.surface_z_m, self.terrain.bed.fill_height_m
+        )
+        variant = setup.trial % self.config.bed_variants
+        bed = load_or_pour_bed(self.terrain, variant, patch, self.config, self.cache_dir)
+        self._build_world(patch, bed)
+        return patch, bed
+
+    def _step_physics(self, seconds: float) -> None:
+        """Physics steps for ``seconds``, nothing else (no reading, no checks)."""
+        steps = int(round(seconds / self.config.physics_step_s))
+        for _ in range(steps):
+            p.stepSimulation(physicsClientId=self._cid)
+        self.physics_steps += steps
+
+    def rest_drift(self, setup: ScoopSetup, seconds: float) -> dict[str, float]:
+        """How much the scoop's restored bed moves at rest: the noise floor of its volumes.
+
+        The arm is parked straight up, far from the bed; the bed relaxes ``restore_relax_s`` as
+        before a scoop, then ``seconds`` more with nothing touching it.
+
+        Args:
+            setup: which bed (trial's variant, planned region).
+            seconds: physics time at rest.
+
+        Returns:
+            ``heightmap_cm3``: height-map volume lost over ``seconds`` (the ``heightmap`` figure a
+            scoop of that length would read with no scoop at all); ``median_mm``: median grain
+            displacement over ``seconds``.
+        """
+        cid = self._cid
+        patch, _ = self._restore_bed(setup)
+        for j in ARM_JOINTS:
+            p.resetJointState(self._arm, j, PARKED_Q_RAD[j], 0.0, physicsClientId=cid)
+        self._q_cmd = np.array(PARKED_Q_RAD)
+        self._set_joint_targets(self._q_cmd, np.zeros(6))
+        self._step_physics(self.config.restore_relax_s)
+        heights, (positions, _) = (
+            height_map(cid, patch, self.config.heightmap_cell_m),
+            grain_states(self._grains, cid),
+        )
+        self._step_physics(seconds)
+        moved = np.linalg.norm(grain_states(self._grains, cid)[0] - positions, axis=1)
+        after = height_map(cid, patch, self.config.heightmap_cell_m)
+        return {
+            "heightmap_cm3": removed_volume_cm3(heights, after, self.config.heightmap_cell_m),
+            "median_mm": float(np.median(moved)) * 1e3 if len(moved) else 0.0,
+        }
 
     def read(self) -> Observation:
         """The latest observation (simulated time, FK tip pose, wrench, P-stop flag)."""

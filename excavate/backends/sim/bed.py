@@ -8,9 +8,9 @@ Pouring: grains on a jittered lattice above the patch (random shape and orientat
 enough for ``fill_height`` at a typical packing plus 30 %, dropped into walls on the patch
 boundary; settle until no grain moves faster than ``settle_speed_m_s``; tamp with a plate
 (``compaction_passes``); strike off every grain whose centre lies above the surface, as one levels
-a real bed with a straight edge; settle again. The packing fraction of the settled bed (solid
-volume / bulk volume over the patch) converts a held solid volume
-into a bulk volume.
+a real bed with a straight edge; settle again, then relax ``FINAL_RELAX_S`` more. The packing
+fraction of the settled bed (solid volume / bulk volume over the patch) converts a held solid
+volume into a bulk volume.
 """
 
 from __future__ import annotations
@@ -43,7 +43,7 @@ from excavate.backends.sim.world import (
 from excavate.config.sim import SimBackendConfig
 from excavate.config.terrain import TerrainPreset
 
-BED_FORMAT_VERSION = 3
+BED_FORMAT_VERSION = 4
 #: Packing fraction assumed when estimating how many grains to pour.
 TYPICAL_PACKING = {
     "sphere": 0.6,
@@ -56,6 +56,9 @@ TYPICAL_PACKING = {
 OVERFILL = 1.3
 SETTLE_CHECK_STEPS = 50
 RESETTLE_S = 0.4
+#: Fixed extra settling after the last settle: a bed that just passed the speed test still relaxes
+#: (its heightmap sank ~80 cm^3 in the next second, gravel), which a scoop would read as volume.
+FINAL_RELAX_S = 2.0
 COMPACTION_S = 0.3
 
 
@@ -109,6 +112,7 @@ def _cache_path(
         config.contact_breaking_threshold_m,
         config.settle_max_s,
         config.settle_speed_m_s,
+        config.static_bodies,
     )
     key = "|".join(
         [
@@ -323,8 +327,9 @@ def pour_bed(
     shape_index = rng.integers(0, len(shapes), size=n_target)
     orientations = _random_quaternions(n_target, rng)
 
-    # Every scene (tuned or PyBullet defaults, either kind of static body) restores the same beds.
-    config = config.model_copy(update={"engine_preset": "tuned", "static_bodies": "rigid"})
+    # Both engine presets restore the same beds; each kind of static body pours its own (a bed
+    # settled against one kind relaxes when restored against the other, docs/performance.md).
+    config = config.model_copy(update={"engine_preset": "tuned"})
     client = p.connect(p.DIRECT)
     try:
         configure_engine(config, client)
@@ -350,7 +355,10 @@ def pour_bed(
             p.removeBody(body, physicsClientId=client)
         bodies = np.array(bodies)[~above].tolist()
         shape_index = shape_index[~above]
-        speed = _settle(bodies, config, RESETTLE_S, config.settle_max_s, client)
+        _settle(bodies, config, RESETTLE_S, config.settle_max_s, client)
+        for _ in range(int(round(FINAL_RELAX_S / config.physics_step_s))):
+            p.stepSimulation(physicsClientId=client)
+        speed = float(grain_speeds(bodies, client).max()) if bodies else 0.0
         positions, orientations = grain_states(bodies, client)
     finally:
         p.disconnect(client)
