@@ -69,10 +69,11 @@ class ScoopConfig(_Strict):
         "the tip points (alpha - pi/2) below horizontal. The paper's 5*pi/6 gives 60 degrees.",
     )
     closing_angle_rad: Angle = Field(
-        -math.pi / 6,
+        0.0,
         ge=-math.pi / 2,
         le=math.pi / 2,
-        description="beta: scoop pitch at the end of the scoop phase (negative = tip raised).",
+        description="beta: scoop pitch at the end of the scoop phase (negative = tip raised); "
+        "0, the scoop level as the paper ends it (docs/trajectory.md).",
     )
     lift_height_m: Real = Field(
         0.10, gt=0.0, le=0.4, description="h: end height of the tip above the surface."

@@ -112,7 +112,6 @@ def _cache_path(
         config.contact_breaking_threshold_m,
         config.settle_max_s,
         config.settle_speed_m_s,
-        config.static_bodies,
     )
     key = "|".join(
         [
@@ -327,9 +326,10 @@ def pour_bed(
     shape_index = rng.integers(0, len(shapes), size=n_target)
     orientations = _random_quaternions(n_target, rng)
 
-    # Both engine presets restore the same beds; each kind of static body pours its own (a bed
-    # settled against one kind relaxes when restored against the other, docs/performance.md).
-    config = config.model_copy(update={"engine_preset": "tuned"})
+    # Every scene (tuned or PyBullet defaults, either kind of static body) restores the same beds,
+    # poured against static rigid walls: the beds whose packing was calibrated (docs/fidelity.md),
+    # and the same grains in every scene of the bench's physics check.
+    config = config.model_copy(update={"engine_preset": "tuned", "static_bodies": "rigid"})
     client = p.connect(p.DIRECT)
     try:
         configure_engine(config, client)
