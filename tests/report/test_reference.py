@@ -361,6 +361,17 @@ def test_bar_checklist_on_a_constructed_case():
     assert checks[15].detail == "ρ = 0.690"
 
 
+def test_nothing_scooped_is_not_three_times_nothing():
+    cells = {
+        ("impedance_pds", "gravel"): _v(0.0, pstop=100, completion=30),
+        ("raic_primitives", "gravel"): _v(0.0, pstop=100, completion=45),
+    }
+    ratio = [c for c in evaluate_bar(cells, 0.0, 0.0) if "3 ×" in c.claim and c.group == "Gravel"]
+    assert [(c.group, c.status, c.detail) for c in ratio] == [
+        ("Gravel", "FAIL", "0.0 cm³ vs 3 × 0.0 cm³")
+    ]
+
+
 def test_the_paper_meets_its_own_bar():
     table = load_reference(PAPER_TABLE)
     cells = {

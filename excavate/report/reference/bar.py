@@ -132,7 +132,8 @@ def _hard_terrain(cells: Mapping[_Key, Values], material: str) -> list[Check]:
             f"{RAIC_PRIMITIVES} volume ≥ 3 × {IMPEDANCE_PDS}",
             [rprim, ipds],
             lambda v: (
-                v[0].volume_mean_cm3 >= 3.0 * v[1].volume_mean_cm3,
+                # Nothing scooped is not three times nothing: the ratio needs a positive volume.
+                v[0].volume_mean_cm3 > 0.0 and v[0].volume_mean_cm3 >= 3.0 * v[1].volume_mean_cm3,
                 f"{_vol(v[0].volume_mean_cm3)} vs 3 × {_vol(v[1].volume_mean_cm3)}",
             ),
         ),
