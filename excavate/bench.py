@@ -515,7 +515,7 @@ def project(
         if name in per_terrain:
             figures = per_terrain[name]
             serial += n * figures["wall_per_scoop_s"] + variants * figures["pour_s_per_bed"]
-    eff = efficiency if workers > 1 else 1.0
+    eff = min(efficiency, 1.0) if workers > 1 else 1.0  # a noisy ratio above 2x is not a gain
     wall = serial / (workers * eff)
     return {
         "config": str(config),
