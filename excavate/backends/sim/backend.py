@@ -377,10 +377,8 @@ class SimBackend(Backend):
         self._q_cmd = np.array(PARKED_Q_RAD)
         self._set_joint_targets(self._q_cmd, np.zeros(6))
         self._step_physics(self.config.restore_relax_s)
-        heights, (positions, _) = (
-            height_map(cid, patch, self.config.heightmap_cell_m),
-            grain_states(self._grains, cid),
-        )
+        heights = height_map(cid, patch, self.config.heightmap_cell_m)
+        positions, _ = grain_states(self._grains, cid)
         self._step_physics(seconds)
         moved = np.linalg.norm(grain_states(self._grains, cid)[0] - positions, axis=1)
         after = height_map(cid, patch, self.config.heightmap_cell_m)
