@@ -13,8 +13,9 @@ memory is its own), interleaved in one run:
 Speeds are compared as real-time factors (simulated seconds per wall second): a P-stop ends the
 scoops of two scenes at different times, so their wall times are not comparable, their rates are.
 The physics check runs the slow and the fast scene on the same seeds and asks that their P-stop
-rates and mean held volumes (the report's volume) agree within the seed-to-seed spread. The height-map volume is shown beside it but not gated: a restored bed at rest
-drifts (the bench measures it, ``rest_drift``), so its noise floor is of the order of the signal.
+rates and mean held volumes (the report's volume) agree within the seed-to-seed spread. The
+height-map volume is shown beside it but not gated: a restored bed at rest drifts (the bench
+measures it, ``rest_drift``), so its noise floor is of the order of the signal.
 
 The control step is timed inside the real loop (:func:`excavate.control.loop.run_scoop`) against a
 backend that does nothing, so the figure is the loop's own cost per 2 ms period: trajectory sample,
