@@ -307,10 +307,7 @@ class SimBackend(Backend):
         q = solve_ik(
             approach, np.array(HOME_Q_RAD), self._T_flange_tip, max_iterations=INITIAL_IK_ITERATIONS
         )
-        for j in ARM_JOINTS:
-            p.resetJointState(self._arm, j, float(q[j]), 0.0, physicsClientId=cid)
-        self._q_cmd = q
-        self._set_joint_targets(q, np.zeros(6))
+        self._place_arm(q)
         self._step_physics(self.config.restore_relax_s)
         self._activation = None
         if self.config.activation_radius_m is not None and self._grains:
@@ -348,6 +345,13 @@ class SimBackend(Backend):
         self._build_world(patch, bed)
         return patch, bed
 
+    def _place_arm(self, q: np.ndarray) -> None:
+        """Set the joints to ``q`` at rest and hold them there (no physics step)."""
+        for j in ARM_JOINTS:
+            p.resetJointState(self._arm, j, float(q[j]), 0.0, physicsClientId=self._cid)
+        self._q_cmd = q
+        self._set_joint_targets(q, np.zeros(6))
+
     def _step_physics(self, seconds: float) -> None:
         """Physics steps for ``seconds``, nothing else (no reading, no checks)."""
         steps = int(round(seconds / self.config.physics_step_s))
@@ -372,10 +376,7 @@ class SimBackend(Backend):
         """
         cid = self._cid
         patch, _ = self._restore_bed(setup)
-        for j in ARM_JOINTS:
-            p.resetJointState(self._arm, j, PARKED_Q_RAD[j], 0.0, physicsClientId=cid)
-        self._q_cmd = np.array(PARKED_Q_RAD)
-        self._set_joint_targets(self._q_cmd, np.zeros(6))
+        self._place_arm(np.array(PARKED_Q_RAD))
         self._step_physics(self.config.restore_relax_s)
         heights = height_map(cid, patch, self.config.heightmap_cell_m)
         positions, _ = grain_states(self._grains, cid)
