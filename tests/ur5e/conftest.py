@@ -23,6 +23,8 @@ pytest.importorskip("rtde_control")
 _TEST_TIMEOUT_S = 60.0
 # Second octet from the pid: concurrent pytest runs (and tests/virtual_ur5e) do not collide.
 _OCTET2 = 200 + os.getpid() % 50
+# The third octet from the pytest-xdist worker (gw0, gw1, ...): the workers of one run never collide.
+_WORKER = int(os.environ.get("PYTEST_XDIST_WORKER", "gw0").removeprefix("gw") or 0)
 _counter = itertools.count()
 
 #: The simulator's scoop mounting (sim.scoop.flange_to_tip of the default geometry) as a UR TCP.
@@ -49,7 +51,7 @@ def _no_prompt(monkeypatch: pytest.MonkeyPatch) -> None:
 def host() -> str:
     """A loopback address no other test of this run uses."""
     n = next(_counter)
-    return f"127.{_OCTET2}.{n // 250}.{n % 250 + 2}"
+    return f"127.{_OCTET2}.{(4 * _WORKER + n // 250) % 256}.{n % 250 + 2}"
 
 
 @pytest.fixture

@@ -25,6 +25,8 @@ dashboard_client = pytest.importorskip("dashboard_client")
 _TEST_TIMEOUT_S = 30.0
 # The second octet comes from the pid so concurrent pytest runs on one machine do not collide.
 _OCTET2 = 100 + os.getpid() % 100
+# The third octet from the pytest-xdist worker (gw0, gw1, ...): the workers of one run never collide.
+_WORKER = int(os.environ.get("PYTEST_XDIST_WORKER", "gw0").removeprefix("gw") or 0)
 _counter = itertools.count()
 
 
@@ -41,7 +43,7 @@ def _hang_guard() -> Iterator[None]:
 def host() -> str:
     """A loopback address no other test of this run uses (127.P.N.X)."""
     n = next(_counter)
-    return f"127.{_OCTET2}.{n // 250}.{n % 250 + 2}"
+    return f"127.{_OCTET2}.{(4 * _WORKER + n // 250) % 256}.{n % 250 + 2}"
 
 
 @pytest.fixture
