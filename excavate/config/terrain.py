@@ -23,9 +23,10 @@ class _Strict(BaseModel):
 class ParticleSpec(_Strict):
     """Shape, size distribution and contact properties of the bed's grains."""
 
-    shape: Literal["sphere", "block", "hull", "plate", "stick", "clump"] = Field(
-        description="sphere: rounded grains; block: angular cuboids of random proportions; hull: "
-        "angular convex polyhedra (about 3x slower than blocks in PyBullet); plate: thin flat "
+    shape: Literal["sphere", "block", "rock", "hull", "plate", "stick", "clump"] = Field(
+        description="sphere: rounded grains; block: angular cuboids of random proportions; rock: "
+        "those cuboids with their corners moved inwards at random (no parallel faces); hull: "
+        "angular convex polyhedra (rock and hull: about 3x slower than blocks in PyBullet); plate: thin flat "
         "plates; stick: elongated irregular pieces; clump: rigid clumps of spheres."
     )
     size_min_m: float = Field(gt=0.0, le=0.2, description="Smallest grain's largest dimension.")

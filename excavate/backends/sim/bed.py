@@ -48,6 +48,7 @@ BED_FORMAT_VERSION = 4
 TYPICAL_PACKING = {
     "sphere": 0.6,
     "block": 0.55,
+    "rock": 0.55,
     "hull": 0.55,
     "plate": 0.55,
     "stick": 0.4,

@@ -10,6 +10,9 @@ Shapes (``ParticleSpec.shape``):
   contacts are about 3x cheaper than hull-hull contacts in Bullet).
 * hull: angular convex polyhedron, the hull of 10 random points on an ellipsoid with axes
   (1, 0.6-0.9, 0.45-0.75) x size / 2 (crushed-rock proportions).
+* rock: an irregular convex block, the block's cuboid with each of its 8 corners moved inwards
+  by a random 0-30 % of each half extent; no two faces are parallel, so grains meet on edges and
+  corners as crushed rock does, not face to face (8 vertices: the cheapest hull).
 * plate: a flat box, size x (0.6-1.0) size x aspect_ratio * size (slate chips).
 * stick: two boxes joined at a 25-50 degree kink, width aspect_ratio * size, thickness 0.6 width;
   non-convex, so neighbours hook into each other (mulch chips).
@@ -28,6 +31,8 @@ from scipy.spatial import ConvexHull
 from excavate.config.terrain import ParticleSpec
 
 HULL_POINTS = 10
+#: Largest inward move of a rock's corner, as a fraction of each half extent.
+ROCK_CORNER_CUT = 0.3
 
 
 @dataclass(frozen=True)
@@ -72,7 +77,18 @@ def _sizes(spec: ParticleSpec) -> np.ndarray:
 def _hull(size: float, rng: np.random.Generator) -> tuple[Primitive, float]:
     axes = np.array([1.0, rng.uniform(0.6, 0.9), rng.uniform(0.45, 0.75)]) * size / 2
     d = rng.normal(size=(HULL_POINTS, 3))
-    pts = d / np.linalg.norm(d, axis=1, keepdims=True) * axes
+    return _centred_hull(d / np.linalg.norm(d, axis=1, keepdims=True) * axes)
+
+
+def _rock(size: float, rng: np.random.Generator) -> tuple[Primitive, float]:
+    half = np.array([1.0, rng.uniform(0.65, 0.9), rng.uniform(0.5, 0.75)]) * size / 2
+    signs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
+    corners = signs * half * (1.0 - rng.uniform(0.0, ROCK_CORNER_CUT, size=(8, 3)))
+    return _centred_hull(corners)
+
+
+def _centred_hull(pts: np.ndarray) -> tuple[Primitive, float]:
+    """The convex hull of ``pts`` as a hull primitive centred on its volume centroid."""
     hull = ConvexHull(pts)
     # Volume centroid: weighted centroids of the tetrahedra (origin inside the hull) of each facet.
     c0 = pts.mean(axis=0)
@@ -159,6 +175,9 @@ def shape_library(spec: ParticleSpec, seed: int) -> list[GrainShape]:
                 parts = (part,)
             elif spec.shape == "hull":
                 part, volume = _hull(size, rng)
+                parts = (part,)
+            elif spec.shape == "rock":
+                part, volume = _rock(size, rng)
                 parts = (part,)
             elif spec.shape == "plate":
                 part, volume = _plate(size, spec.aspect_ratio, rng)
