@@ -86,6 +86,10 @@ def experiment_dict(host: str, trials: int = 1, **backend: Any) -> dict[str, Any
             "pstop_unlock_wait_s": 0.6,
             "approach_speed_m_s": 0.25,
             "descend_speed_m_s": 0.1,
+            # The virtual controller is a process of its own: on a 2-core CI machine with the
+            # other test worker simulating beside it, it was once starved for 105 ms, past the
+            # 0.1 s default. A dropped link (test_lost_connection_...) is still seen within 0.5 s.
+            "stale_data_timeout_s": 0.5,
             **backend,
         },
         "scoop": {
