@@ -80,8 +80,13 @@ def _hull(size: float, rng: np.random.Generator) -> tuple[Primitive, float]:
     return _centred_hull(d / np.linalg.norm(d, axis=1, keepdims=True) * axes)
 
 
+def _crushed_rock_half_extents(size: float, rng: np.random.Generator) -> np.ndarray:
+    """Half extents of a cuboid of crushed-rock proportions: size x (0.65-0.9) x (0.5-0.75)."""
+    return np.array([1.0, rng.uniform(0.65, 0.9), rng.uniform(0.5, 0.75)]) * size / 2
+
+
 def _rock(size: float, rng: np.random.Generator) -> tuple[Primitive, float]:
-    half = np.array([1.0, rng.uniform(0.65, 0.9), rng.uniform(0.5, 0.75)]) * size / 2
+    half = _crushed_rock_half_extents(size, rng)
     signs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
     corners = signs * half * (1.0 - rng.uniform(0.0, ROCK_CORNER_CUT, size=(8, 3)))
     return _centred_hull(corners)
@@ -104,7 +109,7 @@ def _centred_hull(pts: np.ndarray) -> tuple[Primitive, float]:
 
 
 def _block(size: float, rng: np.random.Generator) -> tuple[Primitive, float]:
-    half = (size / 2, rng.uniform(0.65, 0.9) * size / 2, rng.uniform(0.5, 0.75) * size / 2)
+    half = tuple(float(h) for h in _crushed_rock_half_extents(size, rng))
     return Primitive("box", half), 8.0 * half[0] * half[1] * half[2]
 
 
