@@ -39,7 +39,7 @@ from typing import Any
 import numpy as np
 
 from excavate.backends.base import Backend, Observation, ScoopSetup
-from excavate.config.experiment import Condition
+from excavate.config.experiment import PAPER_BEST_PRIMITIVES, Condition
 from excavate.config.terrain import PRESET_DIR
 from excavate.control.loop import run_scoop
 from excavate.trajectory import plan_scoop
@@ -48,13 +48,7 @@ from excavate.trajectory import plan_scoop
 REFERENCE_CONDITION = {
     "name": "reference",
     "controller": {"type": "raic"},
-    "primitives": {
-        "swivel_amplitude_rad": "3*pi/16",
-        "swivel_frequency_hz": 0.5,
-        "twist_amplitude_rad": "pi/12",
-        "twist_frequency_hz": 0.5,
-        "dive_curve": 0.66,
-    },
+    "primitives": PAPER_BEST_PRIMITIVES.model_dump(),
     "limits": {"force_n": 60, "torque_nm": 10},
 }
 #: The scenes compared, as overrides of ``SimBackendConfig``.

@@ -108,6 +108,17 @@ class PrimitivesConfig(_Strict):
     )
 
 
+#: The paper's best primitives (parameter tuning section): High swivel amplitude at the Low
+#: frequency, a small twist at the Low frequency, and the dive; the ablation's "primitives".
+PAPER_BEST_PRIMITIVES = PrimitivesConfig(
+    swivel_amplitude_rad=3 * math.pi / 16,
+    swivel_frequency_hz=0.5,
+    twist_amplitude_rad=math.pi / 12,
+    twist_frequency_hz=0.5,
+    dive_curve=0.66,
+)
+
+
 class ImpedanceConfig(_Strict):
     """Admittance control toward the plan: M x'' = f + K e - B x' (method.md sign)."""
 

@@ -9,6 +9,7 @@ from typer.testing import CliRunner
 
 from excavate.cli import app
 from excavate.config import ConfigError, load_experiment
+from excavate.config.experiment import PAPER_BEST_PRIMITIVES, ScoopConfig
 from excavate.config.types import parse_angle_expression
 
 REPO = Path(__file__).resolve().parents[2]
@@ -40,6 +41,15 @@ def test_paper_defaults():
     assert c.scoop.attack_angle_rad == pytest.approx(5 * math.pi / 6)
     assert c.controller.stiffness_linear_n_m == 750 and c.controller.damping_linear_ns_m == 330
     assert c.limits.force_n == 60 and c.limits.torque_nm == 10
+
+
+def test_the_shipped_ablation_uses_the_paper_best_primitives_the_bench_and_probe_use():
+    """The bench's reference scoop and the stiff-push probe measure the ablation's primitives."""
+    e = load_experiment(REPO / "configs" / "paper_ablation.yaml").experiment
+    with_primitives = [c for c in e.conditions if c.primitives.swivel_amplitude_rad > 0]
+    assert len(with_primitives) == 8  # {impedance, RAIC} x 4 materials
+    assert all(c.primitives == PAPER_BEST_PRIMITIVES for c in with_primitives)
+    assert all(c.scoop.start_points_m == ScoopConfig().start_points_m for c in e.conditions)
 
 
 @pytest.mark.parametrize(

@@ -13,7 +13,6 @@ grain freezing were chosen with it):
 from __future__ import annotations
 
 import argparse
-import math
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -21,27 +20,21 @@ from pathlib import Path
 import numpy as np
 
 from excavate.backends.base import ScoopSetup
-from excavate.config.experiment import PrimitivesConfig, PStopLimits, ScoopConfig
+from excavate.config.experiment import (
+    PAPER_BEST_PRIMITIVES,
+    PrimitivesConfig,
+    PStopLimits,
+    ScoopConfig,
+)
 from excavate.config.loader import load_terrain
 from excavate.config.sim import SimBackendConfig
 from excavate.trajectory import plan_scoop
 
 from .backend import SimBackend
 
-#: The paper's scoop and its best primitives (configs/paper_ablation.yaml).
-PAPER_SCOOP = ScoopConfig(
-    start_points_m=[(0.40, -0.08), (0.40, 0.08)],
-    depth_m=0.07,
-    drag_length_m=0.25,
-    attack_angle_rad=5 * math.pi / 6,
-)
-PAPER_PRIMITIVES = PrimitivesConfig(
-    swivel_amplitude_rad=3 * math.pi / 16,
-    swivel_frequency_hz=0.5,
-    twist_amplitude_rad=math.pi / 12,
-    twist_frequency_hz=0.5,
-    dive_curve=0.66,
-)
+#: The paper's scoop (the ``ScoopConfig`` defaults: start (0.40, -+0.08), depth 0.07 m, drag
+#: 0.25 m, attack 5 pi/6) and its best primitives.
+PAPER_SCOOP = ScoopConfig()
 #: Far above any load: the push is never stopped.
 NO_PSTOP = PStopLimits(force_n=1000.0, torque_nm=200.0)
 
@@ -81,7 +74,7 @@ def stiff_push(
     Returns:
         The loads of the penetrate and drag phases.
     """
-    plan = PAPER_PRIMITIVES if primitives else PrimitivesConfig()
+    plan = PAPER_BEST_PRIMITIVES if primitives else PrimitivesConfig()
     start = scoop.start_points_m[trial % len(scoop.start_points_m)]
     traj = plan_scoop(scoop, plan, start)
     backend.prepare_scoop(ScoopSetup(traj.poses[0], trial, trial, "probe", traj.region_xy_m()))
