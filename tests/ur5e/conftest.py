@@ -5,7 +5,6 @@ interrupted from Python, so a stuck test dumps its stacks and ends the run inste
 from __future__ import annotations
 
 import faulthandler
-import itertools
 import os
 import time
 from collections.abc import Callable, Iterator
@@ -14,6 +13,7 @@ from typing import Any
 
 import pytest
 import yaml
+from loopback import LoopbackHosts
 
 from excavate.backends.virtual_ur5e import VirtualUR5eProcess
 from excavate.config.loader import LoadedExperiment, load_experiment
@@ -21,11 +21,8 @@ from excavate.config.loader import LoadedExperiment, load_experiment
 pytest.importorskip("rtde_control")
 
 _TEST_TIMEOUT_S = 60.0
-# Second octet from the pid: concurrent pytest runs (and tests/virtual_ur5e) do not collide.
-_OCTET2 = 200 + os.getpid() % 50
-# The third octet from the pytest-xdist worker (gw0, gw1, ...): the workers of one run never collide.
-_WORKER = int(os.environ.get("PYTEST_XDIST_WORKER", "gw0").removeprefix("gw") or 0)
-_counter = itertools.count()
+# Second octet from the pid (tests/loopback.py): this folder's range.
+_HOSTS = LoopbackHosts(200 + os.getpid() % 50)
 
 #: The simulator's scoop mounting (sim.scoop.flange_to_tip of the default geometry) as a UR TCP.
 SCOOP_TCP = [-0.0608, 0.0, 0.2129, 0.0, -2.8798, 0.0]
@@ -50,8 +47,7 @@ def _no_prompt(monkeypatch: pytest.MonkeyPatch) -> None:
 @pytest.fixture
 def host() -> str:
     """A loopback address no other test of this run uses."""
-    n = next(_counter)
-    return f"127.{_OCTET2}.{(4 * _WORKER + n // 250) % 256}.{n % 250 + 2}"
+    return _HOSTS.next()
 
 
 @pytest.fixture

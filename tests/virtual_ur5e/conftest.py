@@ -9,12 +9,12 @@ interrupted from Python.
 from __future__ import annotations
 
 import faulthandler
-import itertools
 import os
 import time
 from collections.abc import Callable, Iterator
 
 import pytest
+from loopback import LoopbackHosts
 
 from excavate.backends.virtual_ur5e import VirtualUR5eProcess
 
@@ -23,11 +23,8 @@ rtde_receive = pytest.importorskip("rtde_receive")
 dashboard_client = pytest.importorskip("dashboard_client")
 
 _TEST_TIMEOUT_S = 30.0
-# The second octet comes from the pid so concurrent pytest runs on one machine do not collide.
-_OCTET2 = 100 + os.getpid() % 100
-# The third octet from the pytest-xdist worker (gw0, gw1, ...): the workers of one run never collide.
-_WORKER = int(os.environ.get("PYTEST_XDIST_WORKER", "gw0").removeprefix("gw") or 0)
-_counter = itertools.count()
+# Second octet from the pid (tests/loopback.py): this folder's range.
+_HOSTS = LoopbackHosts(100 + os.getpid() % 100)
 
 
 @pytest.fixture(autouse=True)
@@ -42,8 +39,7 @@ def _hang_guard() -> Iterator[None]:
 @pytest.fixture
 def host() -> str:
     """A loopback address no other test of this run uses (127.P.N.X)."""
-    n = next(_counter)
-    return f"127.{_OCTET2}.{(4 * _WORKER + n // 250) % 256}.{n % 250 + 2}"
+    return _HOSTS.next()
 
 
 @pytest.fixture
