@@ -62,6 +62,13 @@ class ParticleSpec(_Strict):
         le=12,
         description="Random shapes per size class (hulls, plates, sticks, clumps).",
     )
+    size_grading: Literal["equal_count", "equal_mass"] | None = Field(
+        None,
+        description="How the grains share the size classes. equal_mass: each class holds the same "
+        "mass, as a sieve grading quotes a size range (the bed's mass median lies mid-range); "
+        "equal_count (or unset, as older presets): each holds the same number of grains, so the "
+        "largest class holds most of the mass.",
+    )
 
     @model_validator(mode="after")
     def _size_range_ordered(self) -> ParticleSpec:

@@ -8,11 +8,13 @@ import pybullet as p
 import pytest
 from scipy.spatial import ConvexHull, Delaunay
 
+from excavate.backends.sim.bed import preset_hash, size_grading_shares
 from excavate.backends.sim.particles import (
     ROCK_CORNER_CUT,
     create_collision_shape,
     shape_library,
 )
+from excavate.config.loader import load_terrain
 from excavate.config.terrain import ParticleSpec
 
 SHAPES = ["sphere", "block", "rock", "hull", "plate", "stick", "clump"]
@@ -86,3 +88,35 @@ def test_every_shape_builds_a_pybullet_collision_shape(shape):
             assert 0.5 * grain.max_dimension_m < span < grain.max_dimension_m + 0.02
     finally:
         p.disconnect(cid)
+
+
+def _mass_per_size_class(library, shares):
+    sizes = np.array([g.max_dimension_m for g in library])
+    mass = shares * np.array([g.mass_kg for g in library])
+    return np.array([mass[sizes == s].sum() for s in np.unique(sizes)]) / mass.sum()
+
+
+def test_equal_mass_grading_puts_the_same_mass_in_every_size_class():
+    library = shape_library(_spec("block"), seed=3)
+    shares = size_grading_shares(library, "equal_mass")
+    assert shares.sum() == pytest.approx(1.0)
+    assert _mass_per_size_class(library, shares) == pytest.approx(np.full(4, 0.25))
+    # The 2 cm grains then outnumber the 5 cm ones by about (5/2)^3.
+    sizes = np.array([g.max_dimension_m for g in library])
+    ratio = shares[np.isclose(sizes, 0.02)].sum() / shares[np.isclose(sizes, 0.05)].sum()
+    assert 10.0 < ratio < 20.0
+
+
+def test_equal_count_grading_leaves_most_of_the_mass_in_the_largest_class():
+    library = shape_library(_spec("block"), seed=3)
+    for grading in (None, "equal_count"):
+        shares = size_grading_shares(library, grading)
+        assert shares == pytest.approx(np.full(len(library), 1.0 / len(library)))
+        assert _mass_per_size_class(library, shares)[-1] > 0.5
+
+
+def test_an_unset_size_grading_keeps_the_hash_and_so_the_beds_of_older_presets():
+    gravel = load_terrain("gravel", {"particle": {"size_grading": None}})
+    assert "size_grading" not in gravel.model_dump(mode="json", exclude_none=True)["particle"]
+    graded = load_terrain("gravel", {"particle": {"size_grading": "equal_mass"}})
+    assert preset_hash(graded) != preset_hash(gravel)

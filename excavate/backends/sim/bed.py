@@ -273,6 +273,26 @@ def _packing_fraction(
     return float(volumes.sum() / (float(np.prod(hi - lo)) * free))
 
 
+def size_grading_shares(shapes: list[GrainShape], grading: str | None) -> np.ndarray:
+    """The share of the grain count that each library shape gets.
+
+    Args:
+        shapes: the terrain's shape library (``size_classes`` x ``shape_variants`` shapes).
+        grading: ``ParticleSpec.size_grading``: ``equal_mass`` gives each shape a count share
+            inversely proportional to its volume, so every size class holds the same mass (the
+            grains of a 2-5 cm gravel then number 15x more at 2 cm than at 5 cm); ``equal_count``
+            or ``None`` gives every shape the same count.
+
+    Returns:
+        (len(shapes),) shares summing to 1.
+    """
+    if grading == "equal_mass":
+        weights = 1.0 / np.array([s.volume_m3 for s in shapes])
+    else:
+        weights = np.ones(len(shapes))
+    return weights / weights.sum()
+
+
 def pour_bed(
     terrain: TerrainPreset, variant: int, patch: Patch, config: SimBackendConfig
 ) -> SettledBed:
@@ -293,7 +313,8 @@ def pour_bed(
     seed = bed_seed(terrain, variant)
     rng = np.random.default_rng(seed)
     shapes = shape_library(terrain.particle, int(preset_hash(terrain)[:8], 16))
-    mean_volume = float(np.mean([s.volume_m3 for s in shapes]))
+    shape_share = size_grading_shares(shapes, terrain.particle.size_grading)
+    mean_volume = float(shape_share @ np.array([s.volume_m3 for s in shapes]))
     depth = patch.surface_z - patch.floor_z
     bulk = patch.area_m2 * depth * OVERFILL
     n_target = int(bulk * TYPICAL_PACKING[terrain.particle.shape] / mean_volume)
@@ -326,7 +347,10 @@ def pour_bed(
             )
     positions = np.array(sites[:n_target])
     positions[:, :2] += rng.uniform(-0.05, 0.05, size=(n_target, 2)) * spacing
-    shape_index = rng.integers(0, len(shapes), size=n_target)
+    if terrain.particle.size_grading == "equal_mass":
+        shape_index = rng.choice(len(shapes), size=n_target, p=shape_share)
+    else:  # the draw of every bed poured before size grading existed: keep it, and its beds
+        shape_index = rng.integers(0, len(shapes), size=n_target)
     orientations = random_quaternions(n_target, rng)
 
     # Every scene (tuned or PyBullet defaults, either kind of static body) restores the same beds,
