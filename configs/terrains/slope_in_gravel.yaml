@@ -12,11 +12,12 @@ particle:
   wall_friction: 0.55      # rock on plywood
   size_classes: 4
   shape_variants: 3
+  size_grading: equal_mass # a sieved 2-5 cm grading: as much mass in 2-3 cm grains as in 4-5 cm (docs/terrains.md)
 bed:
   fill_height_m: 0.14
-  compaction_passes: 2     # the box is levelled and tamped (a loose pour of mu = 0.7 blocks arches: packing 0.44)
+  compaction_passes: 2     # the box is levelled and tamped (poured at mu 0.7 and struck off, untamped: packing 0.54)
   compaction_pressure_pa: 4000  # a light hand tamper: ~45 kg on the 0.5 x 0.22 m patch
-  pour_friction: 0.3       # poured and tamped at mu 0.3, then mu as above: packing 0.55, bulk 1460 kg/m^3 (handbook loose crushed rock 1400-1600)
+  pour_friction: 0.3       # poured and tamped at mu 0.3, then mu as above: packing 0.61, bulk 1610 kg/m^3 (handbook loose crushed rock 1400-1600: its top)
   obstacles:
     - type: slope
       center_m: [0.68, 0.0, -0.07]
