@@ -8,7 +8,7 @@ import pybullet as p
 import pytest
 from scipy.spatial import ConvexHull, Delaunay
 
-from excavate.backends.sim.bed import preset_hash, size_grading_shares
+from excavate.backends.sim.bed import draw_grain_shapes, preset_hash, size_grading_shares
 from excavate.backends.sim.particles import (
     ROCK_CORNER_CUT,
     create_collision_shape,
@@ -120,3 +120,13 @@ def test_an_unset_size_grading_keeps_the_hash_and_so_the_beds_of_older_presets()
     assert "size_grading" not in gravel.model_dump(mode="json", exclude_none=True)["particle"]
     graded = load_terrain("gravel", {"particle": {"size_grading": "equal_mass"}})
     assert preset_hash(graded) != preset_hash(gravel)
+
+
+def test_the_grain_draw_follows_the_grading_and_keeps_the_old_draw_when_unset():
+    library = shape_library(_spec("block"), seed=3)
+    drawn = draw_grain_shapes(library, "equal_mass", 60_000, np.random.default_rng(4))
+    counts = np.bincount(drawn, minlength=len(library)) / len(drawn)
+    assert counts == pytest.approx(size_grading_shares(library, "equal_mass"), abs=0.01)
+    # Unset: exactly the draw every bed was poured with before size grading existed.
+    old = np.random.default_rng(5).integers(0, len(library), size=500)
+    assert np.array_equal(draw_grain_shapes(library, None, 500, np.random.default_rng(5)), old)

@@ -293,6 +293,34 @@ def size_grading_shares(shapes: list[GrainShape], grading: str | None) -> np.nda
     return weights / weights.sum()
 
 
+def mean_grain_volume_m3(shapes: list[GrainShape], grading: str | None) -> float:
+    """Expected solid volume of one grain drawn by the size grading."""
+    volumes = np.array([s.volume_m3 for s in shapes])
+    if grading == "equal_mass":
+        return float(size_grading_shares(shapes, grading) @ volumes)
+    return float(volumes.mean())  # as before size grading, to the last bit (it sets grain counts)
+
+
+def draw_grain_shapes(
+    shapes: list[GrainShape], grading: str | None, n: int, rng: np.random.Generator
+) -> np.ndarray:
+    """Library indices of ``n`` grains drawn by the size grading (beds and repose piles alike).
+
+    Args:
+        shapes: the terrain's shape library.
+        grading: ``ParticleSpec.size_grading`` (see ``size_grading_shares``).
+        n: how many grains.
+        rng: the pour's generator.
+
+    Returns:
+        (n,) indices into ``shapes``.
+    """
+    if grading == "equal_mass":
+        return rng.choice(len(shapes), size=n, p=size_grading_shares(shapes, grading))
+    # The draw of every bed poured before size grading existed: kept, and so are their beds.
+    return rng.integers(0, len(shapes), size=n)
+
+
 def pour_bed(
     terrain: TerrainPreset, variant: int, patch: Patch, config: SimBackendConfig
 ) -> SettledBed:
@@ -313,8 +341,7 @@ def pour_bed(
     seed = bed_seed(terrain, variant)
     rng = np.random.default_rng(seed)
     shapes = shape_library(terrain.particle, int(preset_hash(terrain)[:8], 16))
-    shape_share = size_grading_shares(shapes, terrain.particle.size_grading)
-    mean_volume = float(shape_share @ np.array([s.volume_m3 for s in shapes]))
+    mean_volume = mean_grain_volume_m3(shapes, terrain.particle.size_grading)
     depth = patch.surface_z - patch.floor_z
     bulk = patch.area_m2 * depth * OVERFILL
     n_target = int(bulk * TYPICAL_PACKING[terrain.particle.shape] / mean_volume)
@@ -347,10 +374,7 @@ def pour_bed(
             )
     positions = np.array(sites[:n_target])
     positions[:, :2] += rng.uniform(-0.05, 0.05, size=(n_target, 2)) * spacing
-    if terrain.particle.size_grading == "equal_mass":
-        shape_index = rng.choice(len(shapes), size=n_target, p=shape_share)
-    else:  # the draw of every bed poured before size grading existed: keep it, and its beds
-        shape_index = rng.integers(0, len(shapes), size=n_target)
+    shape_index = draw_grain_shapes(shapes, terrain.particle.size_grading, n_target, rng)
     orientations = random_quaternions(n_target, rng)
 
     # Every scene (tuned or PyBullet defaults, either kind of static body) restores the same beds,

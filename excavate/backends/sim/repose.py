@@ -27,7 +27,15 @@ from excavate.config.loader import load_terrain
 from excavate.config.sim import SimBackendConfig
 from excavate.config.terrain import TerrainPreset
 
-from .bed import grain_states, preset_hash, random_quaternions, settle, spawn_grains
+from .bed import (
+    draw_grain_shapes,
+    grain_states,
+    mean_grain_volume_m3,
+    preset_hash,
+    random_quaternions,
+    settle,
+    spawn_grains,
+)
 from .particles import shape_library
 from .world import configure_engine
 
@@ -123,11 +131,11 @@ def pour_pile(
     config = config or SimBackendConfig()
     rng = np.random.default_rng(seed)
     shapes = shape_library(terrain.particle, int(preset_hash(terrain)[:8], 16))
-    volumes = np.array([s.volume_m3 for s in shapes])
+    grading = terrain.particle.size_grading
     size = max(s.max_dimension_m for s in shapes)
     # Enough grains for a 55 degree cone on the base at a packing of 0.6, with a third to spare.
     cone_m3 = math.pi * base_radius_m**3 * math.tan(math.radians(55.0)) / 3
-    n_total = int(1.33 * cone_m3 * 0.6 / float(volumes.mean()))
+    n_total = int(1.33 * cone_m3 * 0.6 / mean_grain_volume_m3(shapes, grading))
     batch = max(4, int(round((base_radius_m / size) ** 2 / 2)))
     client = p.connect(p.DIRECT)
     try:
@@ -157,7 +165,7 @@ def pour_pile(
             xy = rng.uniform(-spread, spread, size=(n, 2))
             z = top + size + rng.uniform(0.0, size, size=n)
             positions = np.column_stack([xy, z])
-            index = rng.integers(0, len(shapes), size=n)
+            index = draw_grain_shapes(shapes, grading, n, rng)
             q = random_quaternions(n, rng)
             bodies += spawn_grains(shapes, index, positions, q, terrain, client)
             for _ in range(steps_per_batch):
@@ -209,7 +217,7 @@ def _glue_base_layer(
     xy = np.column_stack([gx.ravel(), gy.ravel()])
     xy = xy[np.linalg.norm(xy, axis=1) < base_radius_m - size / 2]
     positions = np.column_stack([xy, np.full(len(xy), size)])
-    index = rng.integers(0, len(shapes), size=len(xy))
+    index = draw_grain_shapes(shapes, terrain.particle.size_grading, len(xy), rng)
     q = random_quaternions(len(xy), rng)
     layer = spawn_grains(shapes, index, positions, q, terrain, client)
     steps = int(round(BATCH_SETTLE_S / config.physics_step_s))
