@@ -17,7 +17,7 @@ bed:
   fill_height_m: 0.14
   compaction_passes: 2     # the box is levelled and tamped (poured at mu 0.7 and struck off, untamped: packing 0.54)
   compaction_pressure_pa: 4000  # a light hand tamper: ~45 kg on the 0.5 x 0.22 m patch
-  pour_friction: 0.3       # poured and tamped at mu 0.3, then mu as above: packing 0.61, bulk 1610 kg/m^3 (handbook loose crushed rock 1400-1600: its top)
+  pour_friction: 0.3       # poured and tamped at mu 0.3, then mu as above: packing 0.61, bulk 1610 kg/m^3 (handbook loose crushed rock 1400-1600: just above its top)
   obstacles:
     - type: slope
       center_m: [0.68, 0.0, -0.07]
