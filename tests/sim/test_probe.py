@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import math
 
-from excavate.backends.sim.probe import NO_PSTOP, stiff_push
+import pytest
+
+from excavate.backends.sim.probe import NO_PSTOP, _pushes, _scaled, stiff_push
 from excavate.config.experiment import ScoopConfig
 
 SHORT = ScoopConfig(
@@ -23,3 +25,15 @@ def test_a_push_reads_the_loads_of_both_phases(make_backend):
     assert result.drag_median_n > 5.0
     assert result.penetrate_peak_n >= result.penetrate_median_n
     assert result.simulated_s > 0.6  # penetrate 0.035 m at 0.04 m/s, then 0.03 m at 0.05 m/s
+
+
+def test_a_push_at_half_speed_covers_the_same_path_in_twice_the_time(make_backend):
+    backend = make_backend(
+        "gravel", NO_PSTOP, servo_lookahead_s=None, joint_stiffness_nm_per_rad=None
+    )
+    full = stiff_push(backend, trial=0, primitives=False, scoop=SHORT)
+    half = stiff_push(backend, trial=0, primitives=False, scoop=_scaled(SHORT, 0.5))
+    assert half.simulated_s == pytest.approx(2 * full.simulated_s, rel=0.02)
+    assert _scaled(SHORT, 1.0) is SHORT
+    assert _pushes(pds_only=True, scales=[1.0, 0.25]) == [(False, 1.0), (False, 0.25)]
+    assert _pushes(pds_only=False, scales=[0.5]) == [(False, 0.5), (True, 1.0)]

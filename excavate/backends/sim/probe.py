@@ -10,6 +10,13 @@ grain freezing were chosen with it):
 
     python -m excavate.backends.sim.probe slate --margin-m 0.1 0.2 --trials 0 1
     python -m excavate.backends.sim.probe slate --margin-m 0.2 --activation-m none 0.2
+
+``--speed-scale`` pushes the same path slower or faster (the penetrate and drag speeds times the
+factor; PDS only, since the primitives' oscillations keep their frequencies), and ``--physics-step-s`` /
+``--solver-iterations`` set the engine: a granular bed's drag should not depend on the speed at
+these rates (docs/fidelity.md, session 9)::
+
+    python -m excavate.backends.sim.probe gravel --trials 0 --pds-only --speed-scale 1 0.25
 """
 
 from __future__ import annotations
@@ -117,7 +124,21 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--activation-m", nargs="+", default=["0.2"], help="radii, or none")
     parser.add_argument("--trials", type=int, nargs="+", default=[0, 1])
     parser.add_argument("--cache-dir", type=Path, default=None, help="bed cache (default: a run's)")
+    parser.add_argument("--pds-only", action="store_true", help="skip the primitives' push")
+    parser.add_argument(
+        "--speed-scale", type=float, nargs="+", default=[1.0], help="times the paper's speeds"
+    )
+    parser.add_argument("--physics-step-s", type=float, default=None)
+    parser.add_argument("--solver-iterations", type=int, default=None)
     args = parser.parse_args(argv)
+    engine = {
+        key: value
+        for key, value in (
+            ("physics_step_s", args.physics_step_s),
+            ("solver_iterations", args.solver_iterations),
+        )
+        if value is not None
+    }
     from excavate.runner import default_cache_dir
 
     cache = args.cache_dir or default_cache_dir()
@@ -129,16 +150,18 @@ def main(argv: list[str] | None = None) -> None:
                 activation_radius_m=r,
                 servo_lookahead_s=None,
                 joint_stiffness_nm_per_rad=None,
+                **engine,
             )
             backend = SimBackend(config, load_terrain(args.terrain), NO_PSTOP, 0.0, cache)
             backend.connect()
             try:
                 for trial in args.trials:
-                    for primitives in (False, True):
-                        res = stiff_push(backend, trial, primitives)
+                    for primitives, scale in _pushes(args.pds_only, args.speed_scale):
+                        res = stiff_push(backend, trial, primitives, _scaled(PAPER_SCOOP, scale))
                         print(
                             f"{args.terrain} margin {margin:.2f} freeze {radius:>4s} trial {trial} "
-                            f"{'primitives' if primitives else 'PDS':10s} grains {res.grains:5d}  "
+                            f"{'primitives' if primitives else 'PDS':10s} speed x{scale:g} "
+                            f"grains {res.grains:5d}  "
                             f"penetrate median {_n(res.penetrate_median_n)} peak "
                             f"{_n(res.penetrate_peak_n)}  drag median {_n(res.drag_median_n)}  "
                             f"{res.simulated_s:.1f} s in {res.wall_s:.1f} s wall",
@@ -146,6 +169,26 @@ def main(argv: list[str] | None = None) -> None:
                         )
             finally:
                 backend.disconnect()
+
+
+def _pushes(pds_only: bool, scales: list[float]) -> list[tuple[bool, float]]:
+    """(primitives, speed scale) of each push: PDS at every scale, the primitives at 1 only."""
+    pushes = [(False, scale) for scale in scales]
+    if not pds_only:
+        pushes.append((True, 1.0))
+    return pushes
+
+
+def _scaled(scoop: ScoopConfig, scale: float) -> ScoopConfig:
+    """The scoop with its penetrate and drag speeds (the phases a push covers) times ``scale``."""
+    if scale == 1.0:
+        return scoop
+    return scoop.model_copy(
+        update={
+            "penetrate_speed_m_s": scoop.penetrate_speed_m_s * scale,
+            "drag_speed_m_s": scoop.drag_speed_m_s * scale,
+        }
+    )
 
 
 def _n(value: float | None) -> str:
