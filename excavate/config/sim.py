@@ -2,12 +2,10 @@
 
 from __future__ import annotations
 
-import math
 from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from excavate.config.types import Angle
 from excavate.config.ur5e import SERVO_GAIN, SERVO_LOOKAHEAD_S, ServoGain, ServoLookahead
 
 CONTROL_PERIOD_S = 0.002  # the UR5e's 500 Hz
@@ -121,14 +119,6 @@ class SimBackendConfig(BaseModel):
         le=0.1,
         description="Time constant of the joints' deflection following the load (the arm's "
         "inertia, and the loop's stability against near-rigid grain contacts).",
-    )
-    scoop_edge_bevel_rad: Angle | None = Field(
-        None,
-        gt=0.0,
-        lt=math.pi / 2,
-        description="null: the scoop's bottom plate ends in a square face as thick as the sheet "
-        "(3 mm). An angle: the edge is sharpened, its underside bevelled up to the tip at that "
-        "angle (docs/simulator.md).",
     )
     pstop_debounce_s: float = Field(
         0.01,

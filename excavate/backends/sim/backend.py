@@ -84,7 +84,7 @@ class SimBackend(Backend):
         self.limits = limits
         self.surface_z_m = surface_z_m
         self.cache_dir = Path(cache_dir)
-        self.geometry = ScoopGeometry(edge_bevel_rad=config.scoop_edge_bevel_rad)
+        self.geometry = ScoopGeometry()
         self._T_flange_tip = flange_to_tip(self.geometry)
         self._steps_per_period = int(round(CONTROL_PERIOD_S / config.physics_step_s))
         self._debounce_periods = int(math.ceil(config.pstop_debounce_s / CONTROL_PERIOD_S - 1e-9))

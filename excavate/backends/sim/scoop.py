@@ -31,10 +31,6 @@ class ScoopGeometry:
         handle_radius_m: radius of the round handle bar.
         handle_tilt_rad: handle direction, rotated back from the scoop's +z towards -x.
         mass_kg: total mass of bowl and handle (steel sheet and bar).
-        edge_bevel_rad: None: the bottom plate ends in a square face ``thickness_m`` high. An
-            angle: the plate's front ``thickness_m / tan(angle)`` is a wedge, sharp at the plate's
-            top (inside) face, its underside bevelled up to the tip at that angle, as a
-            sharpened cutting edge is (:func:`edge_bevel_vertices`).
     """
 
     length_m: float = 0.07
@@ -45,18 +41,6 @@ class ScoopGeometry:
     handle_radius_m: float = 0.008
     handle_tilt_rad: float = math.radians(15.0)
     mass_kg: float = 0.45
-    edge_bevel_rad: float | None = None
-
-    def __post_init__(self) -> None:
-        if self.edge_bevel_rad is not None and not 0.0 < self.edge_bevel_rad < math.pi / 2:
-            raise ValueError(f"edge_bevel_rad must be in (0, pi/2), got {self.edge_bevel_rad!r}")
-
-    @property
-    def bevel_length_m(self) -> float:
-        """How far behind the tip the underside's bevel reaches (0 for a square edge)."""
-        if self.edge_bevel_rad is None:
-            return 0.0
-        return self.thickness_m / math.tan(self.edge_bevel_rad)
 
     @property
     def bowl_volume_cm3(self) -> float:
@@ -92,13 +76,11 @@ def scoop_parts(g: ScoopGeometry) -> list[BoxPart]:
         g: the scoop geometry.
 
     Returns:
-        Bottom plate (less the wedge of a bevelled edge, :func:`edge_bevel_vertices`), two side
-        walls, back wall and the handle bar (as a thin box).
+        Bottom plate, two side walls, back wall and the handle bar (as a thin box).
     """
     t, L, W, H = g.thickness_m, g.length_m, g.width_m, g.wall_height_m
-    plate = L - g.bevel_length_m  # the bevel's wedge (edge_bevel_vertices) makes up the rest
     parts = [
-        BoxPart((plate / 2, W / 2 + t, t / 2), (-L + plate / 2, 0.0, -t / 2)),
+        BoxPart((L / 2, W / 2 + t, t / 2), (-L / 2, 0.0, -t / 2)),
         BoxPart((L / 2, t / 2, H / 2), (-L / 2, W / 2 + t / 2, H / 2)),
         BoxPart((L / 2, t / 2, H / 2), (-L / 2, -(W / 2 + t / 2), H / 2)),
         BoxPart((t / 2, W / 2 + t, H / 2), (-L - t / 2, 0.0, H / 2)),
@@ -112,27 +94,6 @@ def scoop_parts(g: ScoopGeometry) -> list[BoxPart]:
         )
     )
     return parts
-
-
-def edge_bevel_vertices(g: ScoopGeometry) -> np.ndarray | None:
-    """The wedge at the front of the bottom plate of a bevelled edge (scoop frame), or None.
-
-    A triangular prism across the plate's width: its top face continues the plate's top (inside)
-    face to the tip, its back face meets the plate's front face, its underside rises from the
-    plate's underside to the cutting edge at ``edge_bevel_rad``. The tip stays at the origin.
-
-    Args:
-        g: the scoop geometry.
-
-    Returns:
-        (6, 3) vertices, or None for a square edge.
-    """
-    if g.edge_bevel_rad is None:
-        return None
-    b, t, half = g.bevel_length_m, g.thickness_m, g.width_m / 2 + g.thickness_m
-    return np.array(
-        [[x, y, z] for y in (-half, half) for x, z in ((0.0, 0.0), (-b, 0.0), (-b, -t))]
-    )
 
 
 def flange_to_tip(g: ScoopGeometry) -> np.ndarray:

@@ -25,12 +25,7 @@ from excavate.backends.sim.kinematics import (
     JOINT_TORQUE_LIMITS_NM,
     LINK_MASSES_KG,
 )
-from excavate.backends.sim.scoop import (
-    ScoopGeometry,
-    edge_bevel_vertices,
-    flange_to_tip,
-    scoop_parts,
-)
+from excavate.backends.sim.scoop import ScoopGeometry, flange_to_tip, scoop_parts
 from excavate.geometry import matrix_to_rpy
 
 #: Link index (PyBullet) of the scoop link, whose frame is the tip. Joints 0-5 are the arm's,
@@ -73,35 +68,12 @@ def _link_xml(i: int) -> str:
     )
 
 
-def bevel_obj(g: ScoopGeometry) -> str | None:
-    """The Wavefront OBJ text of the bevelled edge's wedge (its 6 vertices and 8 triangles, which
-    PyBullet loads as one convex hull), or None for a square edge."""
-    vertices = edge_bevel_vertices(g)
-    if vertices is None:
-        return None
-    lines = [f"v {_fmt(v)}" for v in vertices]
-    # Vertices 1-3 at -y, 4-6 at +y (1-based): tip, top back, bottom back.
-    faces = ((1, 2, 3), (4, 6, 5), (1, 4, 5), (1, 5, 2), (2, 5, 6), (2, 6, 3), (3, 6, 4), (3, 4, 1))
-    lines += [f"f {a} {b} {c}" for a, b, c in faces]
-    return "\n".join(lines) + "\n"
-
-
-def _bevel_name(obj: str) -> str:
-    return f"scoop_bevel_{hashlib.sha256(obj.encode()).hexdigest()[:16]}.obj"
-
-
 def _scoop_link_xml(g: ScoopGeometry) -> str:
     boxes = "".join(
         f'<collision><origin xyz="{_fmt(b.center)}" rpy="{_fmt(b.rpy)}"/>'
         f'<geometry><box size="{_fmt(tuple(2 * h for h in b.half_extents))}"/></geometry></collision>'
         for b in scoop_parts(g)
     )
-    obj = bevel_obj(g)
-    if obj is not None:  # a file beside the URDF (write_urdf), found relative to it
-        boxes += (
-            '<collision><origin xyz="0 0 0" rpy="0 0 0"/>'
-            f'<geometry><mesh filename="{_bevel_name(obj)}"/></geometry></collision>'
-        )
     com = np.array([-g.length_m / 2, 0.0, g.wall_height_m / 2])
     inertia = g.mass_kg * (g.length_m**2 + g.width_m**2) / 12.0
     return (
@@ -170,18 +142,9 @@ def write_urdf(g: ScoopGeometry, cache_dir: Path) -> Path:
     text = ur5e_scoop_urdf(g)
     digest = hashlib.sha256(text.encode()).hexdigest()[:16]
     path = cache_dir / "urdf" / f"ur5e_scoop_{digest}.urdf"
-    obj = bevel_obj(g)
-    if obj is not None:  # first, so the URDF never exists without its mesh
-        _write_atomically(path.parent / _bevel_name(obj), obj)
-    _write_atomically(path, text)
+    if not path.exists():
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_suffix(f".{os.getpid()}.tmp")
+        tmp.write_text(text)
+        os.replace(tmp, path)
     return path
-
-
-def _write_atomically(path: Path, text: str) -> None:
-    """Write ``text`` to ``path`` unless it exists, through a temporary file and a rename."""
-    if path.exists():
-        return
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_suffix(f".{os.getpid()}.tmp")
-    tmp.write_text(text)
-    os.replace(tmp, path)
