@@ -5,9 +5,11 @@ from __future__ import annotations
 import math
 
 import pytest
+from pydantic import ValidationError
 
 from excavate.backends.sim.probe import NO_PSTOP, _pushes, _scaled, stiff_push
-from excavate.config.experiment import ScoopConfig
+from excavate.config.experiment import PrimitivesConfig, ScoopConfig
+from excavate.trajectory import plan_scoop
 
 SHORT = ScoopConfig(
     start_points_m=[(0.42, 0.0)], depth_m=0.03, drag_length_m=0.03, attack_angle_rad=5 * math.pi / 6
@@ -27,13 +29,21 @@ def test_a_push_reads_the_loads_of_both_phases(make_backend):
     assert result.simulated_s > 0.6  # penetrate 0.035 m at 0.04 m/s, then 0.03 m at 0.05 m/s
 
 
-def test_a_push_at_half_speed_covers_the_same_path_in_twice_the_time(make_backend):
-    backend = make_backend(
-        "gravel", NO_PSTOP, servo_lookahead_s=None, joint_stiffness_nm_per_rad=None
+def test_a_scaled_push_covers_the_same_path_at_the_scaled_speeds():
+    half = _scaled(SHORT, 0.5)
+    assert half.penetrate_speed_m_s == pytest.approx(SHORT.penetrate_speed_m_s / 2)
+    assert half.drag_speed_m_s == pytest.approx(SHORT.drag_speed_m_s / 2)
+    full_plan, half_plan = (
+        plan_scoop(scoop, PrimitivesConfig(), scoop.start_points_m[0]).phase_start_s
+        for scoop in (SHORT, half)
     )
-    full = stiff_push(backend, trial=0, primitives=False, scoop=SHORT)
-    half = stiff_push(backend, trial=0, primitives=False, scoop=_scaled(SHORT, 0.5))
-    assert half.simulated_s == pytest.approx(2 * full.simulated_s, rel=0.02)
-    assert _scaled(SHORT, 1.0) is SHORT
+    for phase, following in (("penetrate", "drag"), ("drag", "scoop")):
+        full_s = full_plan[following] - full_plan[phase]
+        assert half_plan[following] - half_plan[phase] == pytest.approx(2 * full_s, rel=1e-6)
+    with pytest.raises(ValidationError):
+        _scaled(SHORT, 10.0)  # 0.4 m/s: above the config's 0.25 m/s
+
+
+def test_pds_is_pushed_at_every_speed_and_the_primitives_at_the_paper_s():
     assert _pushes(pds_only=True, scales=[1.0, 0.25]) == [(False, 1.0), (False, 0.25)]
     assert _pushes(pds_only=False, scales=[0.5]) == [(False, 0.5), (True, 1.0)]

@@ -16,7 +16,8 @@ factor; PDS only, since the primitives' oscillations keep their frequencies), an
 ``--solver-iterations`` set the engine: a granular bed's drag should not depend on the speed at
 these rates (docs/fidelity.md, session 9)::
 
-    python -m excavate.backends.sim.probe gravel --trials 0 --pds-only --speed-scale 1 0.25
+    python -m excavate.backends.sim.probe gravel --trials 0 --pds-only \
+        --speed-scale 1 0.25
 """
 
 from __future__ import annotations
@@ -126,10 +127,18 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--cache-dir", type=Path, default=None, help="bed cache (default: a run's)")
     parser.add_argument("--pds-only", action="store_true", help="skip the primitives' push")
     parser.add_argument(
-        "--speed-scale", type=float, nargs="+", default=[1.0], help="times the paper's speeds"
+        "--speed-scale",
+        type=_positive,
+        nargs="+",
+        default=[1.0],
+        help="PDS pushes at these multiples of the paper's penetrate and drag speeds",
     )
-    parser.add_argument("--physics-step-s", type=float, default=None)
-    parser.add_argument("--solver-iterations", type=int, default=None)
+    parser.add_argument(
+        "--physics-step-s", type=float, default=None, help="engine time step (default 0.002)"
+    )
+    parser.add_argument(
+        "--solver-iterations", type=int, default=None, help="solver iterations (default 20)"
+    )
     args = parser.parse_args(argv)
     engine = {
         key: value
@@ -171,6 +180,14 @@ def main(argv: list[str] | None = None) -> None:
                 backend.disconnect()
 
 
+def _positive(text: str) -> float:
+    """An argparse type: a number above 0."""
+    value = float(text)
+    if not value > 0.0:
+        raise argparse.ArgumentTypeError(f"must be above 0, got {text}")
+    return value
+
+
 def _pushes(pds_only: bool, scales: list[float]) -> list[tuple[bool, float]]:
     """(primitives, speed scale) of each push: PDS at every scale, the primitives at 1 only."""
     pushes = [(False, scale) for scale in scales]
@@ -180,11 +197,11 @@ def _pushes(pds_only: bool, scales: list[float]) -> list[tuple[bool, float]]:
 
 
 def _scaled(scoop: ScoopConfig, scale: float) -> ScoopConfig:
-    """The scoop with its penetrate and drag speeds (the phases a push covers) times ``scale``."""
-    if scale == 1.0:
-        return scoop
-    return scoop.model_copy(
-        update={
+    """The scoop with its penetrate and drag speeds (the phases a push covers) times ``scale``,
+    validated as a config is (so a speed out of the config's range is refused)."""
+    return ScoopConfig.model_validate(
+        {
+            **scoop.model_dump(),
             "penetrate_speed_m_s": scoop.penetrate_speed_m_s * scale,
             "drag_speed_m_s": scoop.drag_speed_m_s * scale,
         }
