@@ -11,10 +11,10 @@ grain freezing were chosen with it):
     python -m excavate.backends.sim.probe slate --margin-m 0.1 0.2 --trials 0 1
     python -m excavate.backends.sim.probe slate --margin-m 0.2 --activation-m none 0.2
 
-``--speed-scale`` pushes the same path slower or faster (the penetrate and drag speeds times the
-factor; PDS only, since the primitives' oscillations keep their frequencies), and ``--physics-step-s`` /
-``--solver-iterations`` set the engine: a granular bed's drag should not depend on the speed at
-these rates (docs/fidelity.md, session 9)::
+``--speed-scale`` pushes the same path slower or faster: the penetrate and drag speeds times the
+factor, PDS only, since the primitives' oscillations keep their frequencies.
+``--physics-step-s`` and ``--solver-iterations`` set the engine. A granular bed's drag should not
+depend on the speed at these rates (docs/fidelity.md, session 9)::
 
     python -m excavate.backends.sim.probe gravel --trials 0 --pds-only \
         --speed-scale 1 0.25
