@@ -15,9 +15,9 @@ particle:
   size_grading: equal_mass # a sieved 2-5 cm grading: as much mass in 2-3 cm grains as in 4-5 cm (docs/terrains.md)
 bed:
   fill_height_m: 0.14
-  compaction_passes: 2     # the box is levelled and tamped (poured at mu 0.7 and struck off, untamped: packing 0.54)
-  compaction_pressure_pa: 4000  # a light hand tamper: ~45 kg on the 0.5 x 0.22 m patch
-  pour_friction: 0.3       # poured and tamped at mu 0.3, then mu as above: packing 0.61, bulk 1610 kg/m^3 (handbook loose crushed rock 1400-1600: just above its top)
+  compaction_passes: 0     # poured and levelled, not tamped: the paper compacts only its rock-in-soil scene (docs/terrains.md)
+  compaction_pressure_pa: 4000  # unused without passes; kept so that the beds are those of the session-10 calibration
+  pour_friction: 0.5       # poured at mu 0.5, then mu as above: packing 0.56, bulk 1490 kg/m^3, mid handbook loose crushed rock 1400-1600
   obstacles:
     - type: slope
       center_m: [0.68, 0.0, -0.07]
