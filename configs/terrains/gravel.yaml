@@ -15,7 +15,7 @@ particle:
   size_grading: equal_mass # a sieved 2-5 cm grading: as much mass in 2-3 cm grains as in 4-5 cm (docs/terrains.md)
 bed:
   fill_height_m: 0.14
-  compaction_passes: 0     # poured and levelled, not tamped: the paper compacts only its rock-in-soil scene (docs/terrains.md)
+  compaction_passes: 0     # poured and levelled, not tamped: the paper describes preparing only its rock-in-soil bed (docs/terrains.md)
   compaction_pressure_pa: 4000  # unused without passes; kept so that the beds are those of the session-10 calibration
   pour_friction: 0.5       # poured at mu 0.5, then mu as above: packing 0.56, bulk 1490 kg/m^3, mid handbook loose crushed rock 1400-1600
 coarse_graining: ""
