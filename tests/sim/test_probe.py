@@ -7,7 +7,13 @@ import math
 import pytest
 from pydantic import ValidationError
 
-from excavate.backends.sim.probe import NO_PSTOP, _pushes, _scaled, stiff_push
+from excavate.backends.sim.probe import (
+    NO_PSTOP,
+    _pushes,
+    _scaled,
+    penetrate_and_hold,
+    stiff_push,
+)
 from excavate.config.experiment import PrimitivesConfig, ScoopConfig
 from excavate.trajectory import plan_scoop
 
@@ -47,3 +53,16 @@ def test_a_scaled_push_covers_the_same_path_at_the_scaled_speeds():
 def test_pds_is_pushed_at_every_speed_and_the_primitives_at_the_paper_s():
     assert _pushes(pds_only=True, scales=[1.0, 0.25]) == [(False, 1.0), (False, 0.25)]
     assert _pushes(pds_only=False, scales=[0.5]) == [(False, 0.5), (True, 1.0)]
+
+
+def test_a_hold_reads_the_load_at_the_stop_and_in_each_window_it_covers(make_backend):
+    backend = make_backend(
+        "gravel", NO_PSTOP, servo_lookahead_s=None, joint_stiffness_nm_per_rad=None
+    )
+    hold = penetrate_and_hold(backend, trial=0, hold_s=0.5, scoop=SHORT)
+    assert hold.stop_n > 5.0  # 3 cm into blocks
+    assert [(a, b) for a, b, _ in hold.held_n] == [(0.0, 0.1), (0.1, 0.5)]
+    assert all(n >= 0.0 for _, _, n in hold.held_n)
+    # Rigid joints: the held tip stays within a few mm of where it stopped (the joint motors give
+    # about 1 mm under 100 N), so what the hold shows is the bed's load, not the arm's.
+    assert hold.tip_drift_mm < 3.0

@@ -13,11 +13,17 @@ grain freezing were chosen with it):
 
 ``--speed-scale`` pushes the same path slower or faster: the penetrate and drag speeds times the
 factor, PDS only, since the primitives' oscillations keep their frequencies.
-``--physics-step-s`` and ``--solver-iterations`` set the engine. A granular bed's drag should not
-depend on the speed at these rates (docs/fidelity.md, session 9)::
+``--physics-step-s``, ``--solver-iterations`` and ``--no-friction-anchors`` set the engine. A
+granular bed's drag should not depend on the speed at these rates (docs/fidelity.md, session 9)::
 
     python -m excavate.backends.sim.probe gravel --trials 0 --pds-only \
         --speed-scale 1 0.25
+
+``--hold-s`` penetrates (PDS) and then holds the last pose that long: a real jam keeps its load
+when the blade stops, so the load during the hold shows whether the bed creeps away from a
+stalled scoop (docs/fidelity.md, session 11)::
+
+    python -m excavate.backends.sim.probe gravel --trials 0 1 --hold-s 3
 """
 
 from __future__ import annotations
@@ -117,6 +123,72 @@ def stiff_push(
     )
 
 
+#: The hold's load is reported as medians over these windows after the stop (s).
+HOLD_WINDOWS_S = ((0.0, 0.1), (0.1, 0.5), (0.5, 1.0), (1.0, 2.0), (2.0, 3.0), (3.0, 5.0))
+
+
+@dataclass(frozen=True)
+class HoldResult:
+    """A penetration, then the pose held.
+
+    Attributes:
+        stop_n: median wrist force norm over the last 0.2 s of the penetration.
+        held_n: (start, end, median force norm) per window of ``HOLD_WINDOWS_S`` that the hold
+            covers.
+        tip_drift_mm: the farthest the measured tip moved from where it stopped.
+    """
+
+    stop_n: float
+    held_n: tuple[tuple[float, float, float], ...]
+    tip_drift_mm: float
+
+
+def penetrate_and_hold(
+    backend: SimBackend, trial: int, hold_s: float, scoop: ScoopConfig = PAPER_SCOOP
+) -> HoldResult:
+    """Command the PDS penetration of trial ``trial``, then repeat its last pose for ``hold_s``.
+
+    Args:
+        backend: a connected simulator backend, built as for :func:`stiff_push`.
+        trial: trial index: start point and bed variant, as in a run.
+        hold_s: how long the pose is held after the penetration.
+        scoop: the scoop geometry.
+
+    Returns:
+        The load at the stop and during the hold, and the tip's drift while held.
+    """
+    start = scoop.start_points_m[trial % len(scoop.start_points_m)]
+    traj = plan_scoop(scoop, PrimitivesConfig(), start)
+    backend.prepare_scoop(ScoopSetup(traj.poses[0], trial, trial, "probe", traj.region_xy_m()))
+    pushed, last = [], traj.poses[0]
+    for i in range(len(traj.t_s)):
+        if traj.phase_at(i) != "penetrate":
+            break
+        last = traj.poses[i]
+        backend.command(last)
+        pushed.append(float(np.linalg.norm(backend.read().wrench[:3])))
+    stopped_at = backend.read().pose[:3, 3].copy()
+    held, drift = [], 0.0
+    for _ in range(int(round(hold_s / CONTROL_PERIOD_S))):
+        backend.command(last)
+        held.append(float(np.linalg.norm(backend.read().wrench[:3])))
+        drift = max(drift, float(np.linalg.norm(backend.read().pose[:3, 3] - stopped_at)))
+    f = np.array(held)
+    windows = tuple(
+        (
+            a,
+            b,
+            float(
+                np.median(f[int(round(a / CONTROL_PERIOD_S)) : int(round(b / CONTROL_PERIOD_S))])
+            ),
+        )
+        for a, b in HOLD_WINDOWS_S
+        if b <= hold_s + 1e-9
+    )
+    tail = int(round(0.2 / CONTROL_PERIOD_S))
+    return HoldResult(float(np.median(pushed[-tail:])), windows, drift * 1e3)
+
+
 def main(argv: list[str] | None = None) -> None:
     """Print the loads of PDS and primitive pushes per margin, freezing radius and trial."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -139,6 +211,17 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument(
         "--solver-iterations", type=int, default=None, help="solver iterations (default 20)"
     )
+    parser.add_argument(
+        "--no-friction-anchors",
+        action="store_true",
+        help="turn the grains' friction anchors off (the engine before session 11)",
+    )
+    parser.add_argument(
+        "--hold-s",
+        type=_positive,
+        default=None,
+        help="instead of the pushes: penetrate (PDS), then hold the pose this long",
+    )
     args = parser.parse_args(argv)
     engine = {
         key: value
@@ -148,6 +231,8 @@ def main(argv: list[str] | None = None) -> None:
         )
         if value is not None
     }
+    if args.no_friction_anchors:
+        engine["friction_anchors"] = False
     from excavate.runner import default_cache_dir
 
     cache = args.cache_dir or default_cache_dir()
@@ -165,6 +250,21 @@ def main(argv: list[str] | None = None) -> None:
             backend.connect()
             try:
                 for trial in args.trials:
+                    if args.hold_s is not None:
+                        for scale in args.speed_scale:
+                            hold = penetrate_and_hold(
+                                backend, trial, args.hold_s, _scaled(PAPER_SCOOP, scale)
+                            )
+                            windows = ", ".join(
+                                f"{a:g}-{b:g} s {n:5.1f} N" for a, b, n in hold.held_n
+                            )
+                            print(
+                                f"{args.terrain} trial {trial} penetration x{scale:g}: stopped at "
+                                f"{hold.stop_n:5.1f} N; held {windows}; tip drift "
+                                f"{hold.tip_drift_mm:.2f} mm",
+                                flush=True,
+                            )
+                        continue
                     for primitives, scale in _pushes(args.pds_only, args.speed_scale):
                         res = stiff_push(backend, trial, primitives, _scaled(PAPER_SCOOP, scale))
                         print(
