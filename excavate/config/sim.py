@@ -59,10 +59,26 @@ class SimBackendConfig(BaseModel):
     contact_breaking_threshold_m: float = Field(
         0.002, gt=0.0, le=0.02, description="Distance at which Bullet drops a contact point."
     )
+    friction_anchors: bool = Field(
+        True,
+        description="Bullet's friction anchors on every grain contact of a scoop (tuned engine "
+        "only): a contact that sticks keeps the point where it began and its tangential drift is "
+        "pulled back at friction_erp per step, the tangential history of a DEM contact. Without "
+        "them the solver's residue lets a loaded bed creep, and a held blade loses its load in "
+        "1-2 s (docs/simulator.md). The beds are poured without them (their cache is unchanged).",
+    )
+    friction_erp: float = Field(
+        0.8,
+        gt=0.0,
+        le=1.0,
+        description="Fraction of an anchored contact's tangential drift corrected per step "
+        "(Bullet's frictionERP; its default 0.2).",
+    )
     engine_preset: Literal["tuned", "pybullet_defaults"] = Field(
         "tuned",
-        description="tuned: solver_iterations and contact_breaking_threshold_m as set here; "
-        "pybullet_defaults: PyBullet's defaults (50 iterations, 2 cm), for the bench's reference.",
+        description="tuned: solver_iterations, contact_breaking_threshold_m and the friction "
+        "anchors as set here; pybullet_defaults: PyBullet's defaults (50 iterations, 2 cm, no "
+        "anchors), for the bench's reference.",
     )
     static_bodies: Literal["rigid", "multibody"] = Field(
         "rigid",

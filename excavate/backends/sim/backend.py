@@ -33,6 +33,7 @@ from excavate.backends.sim.world import (
     GRAIN_GROUP,
     ROBOT_GROUP,
     Patch,
+    anchor_friction,
     box_interior,
     build_container,
     build_obstacles,
@@ -204,6 +205,7 @@ class SimBackend(Backend):
             self._grains = spawn_grains(
                 bed.shapes, bed.shape_index, bed.positions, bed.orientations, self.terrain, cid
             )
+            anchor_friction(self._grains, self.config, cid)
         self._patch, self._bed = patch, bed
 
     def _set_joint_targets(self, q: np.ndarray, qdot: np.ndarray) -> None:

@@ -10,8 +10,8 @@ each, are left out).
 
     python -m excavate.backends.sim.repose gravel pebbles --radius-m 0.2
 
-It runs in its own PyBullet world, with the engine settings of the scoops (``configure_engine``)
-and each preset's grain library, so it measures the material the scoops meet.
+It runs in its own PyBullet world, with the engine settings of the scoops (``configure_engine``
+and the friction anchors) and each preset's grain library, so it measures the material the scoops meet.
 """
 
 from __future__ import annotations
@@ -37,7 +37,7 @@ from .bed import (
     spawn_grains,
 )
 from .particles import shape_library
-from .world import configure_engine
+from .world import anchor_friction, configure_engine
 
 #: Envelope bins: radial band used for the slope fit, as fractions of the base radius.
 FIT_BAND = (0.25, 0.85)
@@ -167,7 +167,9 @@ def pour_pile(
             positions = np.column_stack([xy, z])
             index = draw_grain_shapes(shapes, grading, n, rng)
             q = random_quaternions(n, rng)
-            bodies += spawn_grains(shapes, index, positions, q, terrain, client)
+            batch_bodies = spawn_grains(shapes, index, positions, q, terrain, client)
+            anchor_friction(batch_bodies, config, client)
+            bodies += batch_bodies
             for _ in range(steps_per_batch):
                 p.stepSimulation(physicsClientId=client)
             steps += steps_per_batch

@@ -131,10 +131,27 @@ def configure_engine(config: SimBackendConfig, client: int) -> None:
             "numSolverIterations": config.solver_iterations,
             "contactBreakingThreshold": config.contact_breaking_threshold_m,
             "deterministicOverlappingPairs": 0,
+            "frictionERP": config.friction_erp,
         }
     p.setPhysicsEngineParameter(
         fixedTimeStep=config.physics_step_s, numSubSteps=0, physicsClientId=client, **tuned
     )
+
+
+def anchor_friction(bodies: list[int], config: SimBackendConfig, client: int) -> None:
+    """Give the grains Bullet's friction anchors (``friction_anchors``, tuned engine only).
+
+    A grain contact whose friction force stays inside its Coulomb cone keeps the point where it
+    began, and the solver adds ``frictionERP`` x (the tangential drift since then) / step to its
+    friction rows: static friction becomes a stiff tangential spring that lets go when the contact
+    slides, as the tangential spring with history of a DEM contact (Cundall and Strack 1979).
+    Without it a contact's friction is a velocity constraint only, and what 20 solver iterations
+    leave unsolved integrates into drift: a loaded bed creeps away from a held blade.
+    """
+    if config.engine_preset != "tuned" or not config.friction_anchors:
+        return
+    for body in bodies:
+        p.changeDynamics(body, -1, frictionAnchor=1, physicsClientId=client)
 
 
 def _static_body(
