@@ -174,19 +174,16 @@ def penetrate_and_hold(
         held.append(float(np.linalg.norm(backend.read().wrench[:3])))
         drift = max(drift, float(np.linalg.norm(backend.read().pose[:3, 3] - stopped_at)))
     f = np.array(held)
+
+    def periods(t_s: float) -> int:
+        return int(round(t_s / CONTROL_PERIOD_S))
+
     windows = tuple(
-        (
-            a,
-            b,
-            float(
-                np.median(f[int(round(a / CONTROL_PERIOD_S)) : int(round(b / CONTROL_PERIOD_S))])
-            ),
-        )
+        (a, b, float(np.median(f[periods(a) : periods(b)])))
         for a, b in HOLD_WINDOWS_S
         if b <= hold_s + 1e-9
     )
-    tail = int(round(0.2 / CONTROL_PERIOD_S))
-    return HoldResult(float(np.median(pushed[-tail:])), windows, drift * 1e3)
+    return HoldResult(float(np.median(pushed[-periods(0.2) :])), windows, drift * 1e3)
 
 
 def main(argv: list[str] | None = None) -> None:
