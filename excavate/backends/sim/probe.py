@@ -44,7 +44,7 @@ from excavate.config.experiment import (
 )
 from excavate.config.loader import load_terrain
 from excavate.config.sim import CONTROL_PERIOD_S, SimBackendConfig
-from excavate.trajectory import plan_scoop
+from excavate.trajectory import Trajectory, plan_scoop
 
 from .backend import SimBackend
 
@@ -76,6 +76,17 @@ class PushResult:
     wall_s: float
 
 
+def _prepared_plan(
+    backend: SimBackend, trial: int, primitives: bool, scoop: ScoopConfig
+) -> Trajectory:
+    """The planned scoop of trial ``trial`` (start point ``trial % 2``), its bed prepared."""
+    plan = PAPER_BEST_PRIMITIVES if primitives else PrimitivesConfig()
+    start = scoop.start_points_m[trial % len(scoop.start_points_m)]
+    traj = plan_scoop(scoop, plan, start)
+    backend.prepare_scoop(ScoopSetup(traj.poses[0], trial, trial, "probe", traj.region_xy_m()))
+    return traj
+
+
 def stiff_push(
     backend: SimBackend, trial: int, primitives: bool, scoop: ScoopConfig = PAPER_SCOOP
 ) -> PushResult:
@@ -92,10 +103,7 @@ def stiff_push(
     Returns:
         The loads of the penetrate and drag phases.
     """
-    plan = PAPER_BEST_PRIMITIVES if primitives else PrimitivesConfig()
-    start = scoop.start_points_m[trial % len(scoop.start_points_m)]
-    traj = plan_scoop(scoop, plan, start)
-    backend.prepare_scoop(ScoopSetup(traj.poses[0], trial, trial, "probe", traj.region_xy_m()))
+    traj = _prepared_plan(backend, trial, primitives, scoop)
     forces, phases = [], []
     started = time.perf_counter()
     for i in range(len(traj.t_s)):
@@ -157,9 +165,7 @@ def penetrate_and_hold(
     Returns:
         The load at the stop and during the hold, and the tip's drift while held.
     """
-    start = scoop.start_points_m[trial % len(scoop.start_points_m)]
-    traj = plan_scoop(scoop, PrimitivesConfig(), start)
-    backend.prepare_scoop(ScoopSetup(traj.poses[0], trial, trial, "probe", traj.region_xy_m()))
+    traj = _prepared_plan(backend, trial, False, scoop)
     pushed, last = [], traj.poses[0]
     for i in range(len(traj.t_s)):
         if traj.phase_at(i) != "penetrate":

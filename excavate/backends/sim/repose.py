@@ -11,7 +11,8 @@ each, are left out).
     python -m excavate.backends.sim.repose gravel pebbles --radius-m 0.2
 
 It runs in its own PyBullet world, with the engine settings of the scoops (``configure_engine``
-and the friction anchors) and each preset's grain library, so it measures the material the scoops meet.
+and the friction anchors) and each preset's grain library, so it measures the material the
+scoops meet.
 """
 
 from __future__ import annotations
