@@ -254,19 +254,7 @@ def main(argv: list[str] | None = None) -> None:
             try:
                 for trial in args.trials:
                     if args.hold_s is not None:
-                        for scale in args.speed_scale:
-                            hold = penetrate_and_hold(
-                                backend, trial, args.hold_s, _scaled(PAPER_SCOOP, scale)
-                            )
-                            windows = ", ".join(
-                                f"{a:g}-{b:g} s {n:5.1f} N" for a, b, n in hold.held_n
-                            )
-                            print(
-                                f"{args.terrain} trial {trial} penetration x{scale:g}: stopped at "
-                                f"{hold.stop_n:5.1f} N; held {windows}; tip drift "
-                                f"{hold.tip_drift_mm:.2f} mm",
-                                flush=True,
-                            )
+                        _print_holds(backend, args.terrain, trial, args.hold_s, args.speed_scale)
                         continue
                     for primitives, scale in _pushes(args.pds_only, args.speed_scale):
                         res = stiff_push(backend, trial, primitives, _scaled(PAPER_SCOOP, scale))
@@ -281,6 +269,20 @@ def main(argv: list[str] | None = None) -> None:
                         )
             finally:
                 backend.disconnect()
+
+
+def _print_holds(
+    backend: SimBackend, terrain: str, trial: int, hold_s: float, scales: list[float]
+) -> None:
+    """Penetrate and hold trial ``trial`` at each speed scale, printing the load per window."""
+    for scale in scales:
+        hold = penetrate_and_hold(backend, trial, hold_s, _scaled(PAPER_SCOOP, scale))
+        windows = ", ".join(f"{a:g}-{b:g} s {n:5.1f} N" for a, b, n in hold.held_n)
+        print(
+            f"{terrain} trial {trial} penetration x{scale:g}: stopped at {hold.stop_n:5.1f} N; "
+            f"held {windows}; tip drift {hold.tip_drift_mm:.2f} mm",
+            flush=True,
+        )
 
 
 def _positive(text: str) -> float:
