@@ -15,7 +15,12 @@ from typing import Annotated
 import typer
 from rich.console import Console
 
-from excavate.config.loader import ConfigError, LoadedExperiment, load_experiment
+from excavate.config.loader import (
+    ConfigError,
+    LoadedExperiment,
+    load_experiment,
+    select_conditions,
+)
 
 app = typer.Typer(
     help="Experiment runner for autonomous robotic excavation (PDS, swivel/twist/dive, RAIC).\n\n"
@@ -186,6 +191,14 @@ def run(
         bool, typer.Option("--yes", help="Operator confirmation to move a real arm.")
     ] = False,
     set_: SetOption = None,
+    only: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--only",
+            help="Run only the conditions whose names match, e.g. --only '*.gravel' "
+            "(shell wildcards, repeatable).",
+        ),
+    ] = None,
 ) -> None:
     """Carry out every condition x trial of an experiment and record each scoop.
 
@@ -205,6 +218,11 @@ def run(
     if gui:
         sets.append("backend.gui=true")
     loaded = _load(file, sets)
+    try:
+        loaded = select_conditions(loaded, list(only or []))
+    except ConfigError as exc:
+        _print_problems(file, exc)
+        raise typer.Exit(EXIT_BAD_INPUT) from None
     e = loaded.experiment
     if e.backend.type == "ur5e":
         from excavate.backends.ur5e.preview import confirm_run

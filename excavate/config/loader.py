@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import copy
 import difflib
+import fnmatch
 import itertools
 import math
 from dataclasses import dataclass
@@ -186,6 +187,47 @@ def validate_raw(
     assert top is not None
     experiment = top.model_copy(update={"conditions": conditions} if expanded else {})
     return LoadedExperiment(experiment=experiment, terrains=terrains, source=source)
+
+
+def select_conditions(loaded: LoadedExperiment, patterns: list[str]) -> LoadedExperiment:
+    """Keep only the conditions whose names match one of ``patterns`` (shell wildcards).
+
+    This is how a long experiment is split into runs that each fit a session or a machine, e.g.
+    ``--only '*.gravel'`` on ``configs/paper_ablation.yaml``; ``excavate report A B`` merges them.
+
+    Args:
+        loaded: a validated experiment.
+        patterns: ``fnmatch`` patterns on condition names; an empty list keeps every condition.
+
+    Returns:
+        The experiment with the matching conditions, in their order in the file.
+
+    Raises:
+        ConfigError: a pattern matches no condition (the message lists the names there are).
+    """
+    if not patterns:
+        return loaded
+    conditions = loaded.experiment.conditions
+    file = str(loaded.source) if loaded.source else ""
+    problems = [
+        Problem(
+            "--only",
+            f"{pattern!r} matches no condition; the config has: "
+            + ", ".join(c.name for c in conditions),
+            None,
+            file,
+        )
+        for pattern in patterns
+        if not any(fnmatch.fnmatchcase(c.name, pattern) for c in conditions)
+    ]
+    if problems:
+        raise ConfigError(problems)
+    kept = [c for c in conditions if any(fnmatch.fnmatchcase(c.name, p) for p in patterns)]
+    return LoadedExperiment(
+        experiment=loaded.experiment.model_copy(update={"conditions": kept}),
+        terrains={c.name: loaded.terrains[c.name] for c in kept if c.name in loaded.terrains},
+        source=loaded.source,
+    )
 
 
 def load_terrain(preset: str, overrides: dict[str, Any] | None = None) -> TerrainPreset:

@@ -222,6 +222,14 @@ def test_cli_validate_exit_2_without_traceback(tmp_path, content, needle):
     assert "Traceback" not in result.output
 
 
+def test_cli_run_only_matching_nothing_is_exit_2(tmp_path):
+    p = write(tmp_path, "name: x\nconditions:\n  - name: a.pebbles\n")
+    result = runner.invoke(app, ["run", str(p), "--only", "*.gravel", "--out", str(tmp_path / "r")])
+    assert result.exit_code == 2 and "Traceback" not in result.output
+    assert "--only: '*.gravel' matches no condition; the config has: a.pebbles" in result.output
+    assert not (tmp_path / "r").exists()
+
+
 def test_cli_missing_file(tmp_path):
     result = runner.invoke(app, ["validate", str(tmp_path / "nope.yaml")])
     assert result.exit_code == 2 and "no such file" in result.output

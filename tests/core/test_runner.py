@@ -6,7 +6,8 @@ import json
 import pytest
 from fake_backend import FakeBackend
 
-from excavate.config import load_experiment
+from excavate.config import ConfigError, load_experiment
+from excavate.config.loader import select_conditions
 from excavate.records import TIMESERIES_COLUMNS, load_records, read_record, scoop_paths
 from excavate.runner import RunError, run_experiment, scoop_tasks, trial_seed
 
@@ -148,3 +149,28 @@ def test_lost_connection_records_the_scoop_and_stops_the_run(tmp_path, loaded):
     assert outcome.status == "failed" and "lost" in outcome.stopped_by
     assert len(records) == 1 and records[0].status == "failed"
     assert json.loads((tmp_path / "run" / "meta.json").read_text())["status"] == "failed"
+
+
+def test_a_run_split_by_condition_records_what_the_whole_run_does(tmp_path, loaded):
+    """--only: each part of a split run gives the same scoops as the whole run (same seeds and
+    start points per trial), so ``excavate report A B`` of the parts is the whole table."""
+    whole = tmp_path / "whole"
+    run_experiment(loaded, whole, backend_factory=fake_factory(0.5), cache_dir=tmp_path)
+    part = tmp_path / "part"
+    only_raic = select_conditions(loaded, ["ra*"])
+    assert [c.name for c in only_raic.experiment.conditions] == ["raic"]
+    outcome = run_experiment(only_raic, part, backend_factory=fake_factory(0.5), cache_dir=tmp_path)
+    assert outcome.ran == 2
+    in_part = load_records(part)
+    in_whole = [r for r in load_records(whole) if r.condition == "raic"]
+    assert [(r.trial, r.seed, r.start_point_m, r.pstop, r.completion_pct) for r in in_part] == [
+        (r.trial, r.seed, r.start_point_m, r.pstop, r.completion_pct) for r in in_whole
+    ]
+
+
+def test_only_pattern_that_matches_nothing_names_the_conditions(loaded):
+    with pytest.raises(ConfigError) as exc:
+        select_conditions(loaded, ["imp", "*.gravel"])
+    (problem,) = exc.value.problems
+    assert problem.path == "--only" and "'*.gravel' matches no condition" in problem.message
+    assert "imp, raic" in problem.message
