@@ -218,7 +218,7 @@ def pour_job(job: ScoopJob) -> float:
     started = time.perf_counter()
     load_or_pour_bed(
         backend.terrain,
-        job.trial % backend.config.bed_variants,
+        backend.config.bed_variant(job.trial),
         patch,
         backend.config,
         backend.cache_dir,

@@ -38,6 +38,15 @@ class SimBackendConfig(BaseModel):
         le=64,
         description="Distinct settled beds per terrain (poured from the seed, cached); trial i uses bed i mod n.",
     )
+    first_bed_variant: int = Field(
+        0,
+        strict=True,
+        ge=0,
+        le=1000,
+        description="Index of the first of those beds: trial i uses bed first_bed_variant + (i mod "
+        "bed_variants). A confirmation on fresh seeds sets it past the calibration's beds (the "
+        "patch is rounded out to bed_grid_m, so moving the start points a little keeps the beds).",
+    )
     box_center_xy_m: tuple[float, float] = Field(
         (0.55, 0.0), description="Centre of the 0.9 x 0.6 m box in the world."
     )
@@ -208,3 +217,14 @@ class SimBackendConfig(BaseModel):
                 "into a whole number of steps"
             )
         return self
+
+    def bed_variant(self, trial: int) -> int:
+        """The settled bed that trial ``trial`` scoops.
+
+        Args:
+            trial: the trial index.
+
+        Returns:
+            ``first_bed_variant + trial mod bed_variants``.
+        """
+        return self.first_bed_variant + trial % self.bed_variants

@@ -250,6 +250,14 @@ def test_cli_plan_bad_config_is_exit_2(tmp_path):
     assert result.exit_code == 2 and "primitives.dive_curve" in result.output
 
 
+def test_first_bed_variant_moves_every_trial_onto_other_beds():
+    from excavate.config.sim import SimBackendConfig
+
+    assert [SimBackendConfig().bed_variant(t) for t in range(6)] == [0, 1, 2, 3, 0, 1]
+    fresh = SimBackendConfig(bed_variants=4, first_bed_variant=4)
+    assert [fresh.bed_variant(t) for t in range(6)] == [4, 5, 6, 7, 4, 5]
+
+
 def test_docs_configs_is_current():
     from excavate.config.reference import render
 

@@ -359,8 +359,8 @@ class SimBackend(Backend):
         self._hold_at(self._q_cmd)
 
     def prepare_scoop(self, setup: ScoopSetup) -> Observation:
-        """Rebuild the world from the cached bed of variant ``trial % bed_variants``, place the tip
-        ``approach_height_m`` above the start pose (joint states set from IK), let the bed relax
+        """Rebuild the world from the cached bed of the trial's variant (``bed_variant``), place the
+        tip ``approach_height_m`` above the start pose (joint states set from IK), let the bed relax
         ``restore_relax_s``, take the 'before' height map, lower the tip onto the start pose, hold
         briefly.
 
@@ -410,7 +410,7 @@ class SimBackend(Backend):
         patch = patch_for_region(
             setup.region_xy_m, self.config, self.surface_z_m, self.terrain.bed.fill_height_m
         )
-        variant = setup.trial % self.config.bed_variants
+        variant = self.config.bed_variant(setup.trial)
         bed = load_or_pour_bed(self.terrain, variant, patch, self.config, self.cache_dir)
         self._build_world(patch, bed)
         return patch, bed
