@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 from pydantic import ValidationError
 
@@ -11,10 +12,11 @@ from excavate.backends.sim.probe import (
     NO_PSTOP,
     _pushes,
     _scaled,
+    _scaled_primitives,
     penetrate_and_hold,
     stiff_push,
 )
-from excavate.config.experiment import PrimitivesConfig, ScoopConfig
+from excavate.config.experiment import PAPER_BEST_PRIMITIVES, PrimitivesConfig, ScoopConfig
 from excavate.trajectory import plan_scoop
 
 SHORT = ScoopConfig(
@@ -50,9 +52,28 @@ def test_a_scaled_push_covers_the_same_path_at_the_scaled_speeds():
         _scaled(SHORT, 10.0)  # 0.4 m/s: above the config's 0.25 m/s
 
 
-def test_pds_is_pushed_at_every_speed_and_the_primitives_at_the_paper_s():
+def test_pds_and_the_primitives_are_pushed_at_every_speed():
     assert _pushes(pds_only=True, scales=[1.0, 0.25]) == [(False, 1.0), (False, 0.25)]
-    assert _pushes(pds_only=False, scales=[0.5]) == [(False, 0.5), (True, 1.0)]
+    assert _pushes(pds_only=False, scales=[1.0, 0.5]) == [
+        (False, 1.0),
+        (False, 0.5),
+        (True, 1.0),
+        (True, 0.5),
+    ]
+
+
+def test_a_scaled_primitives_push_takes_the_same_poses_at_the_same_places_later():
+    plan = PAPER_BEST_PRIMITIVES
+    full = plan_scoop(SHORT, plan, SHORT.start_points_m[0])
+    half = plan_scoop(_scaled(SHORT, 0.5), _scaled_primitives(plan, 0.5), SHORT.start_points_m[0])
+    assert _scaled_primitives(plan, 0.5).swivel_frequency_hz == pytest.approx(0.25)
+    # Through the penetration and the drag (the phases a push covers), sample i of the
+    # full-speed plan is sample 2i of the half-speed one: the same pose.
+    n = int(round(full.phase_start_s["scoop"] / 0.002))
+    assert half.phase_start_s["scoop"] == pytest.approx(2 * full.phase_start_s["scoop"])
+    for i in (n // 3, n // 2, n):
+        np.testing.assert_allclose(half.poses[2 * i], full.poses[i], atol=1e-9)
+    np.testing.assert_allclose(half.rpy_rad[: 2 * n + 1 : 2], full.rpy_rad[: n + 1], atol=1e-9)
 
 
 def test_a_hold_reads_the_load_at_the_stop_and_in_each_window_it_covers(make_backend):

@@ -12,7 +12,9 @@ grain freezing were chosen with it):
     python -m excavate.backends.sim.probe slate --margin-m 0.2 --activation-m none 0.2
 
 ``--speed-scale`` pushes the same path slower or faster: the penetrate and drag speeds times the
-factor, PDS only, since the primitives' oscillations keep their frequencies.
+factor, and for the primitives their swivel and twist frequencies too, so that the scoop takes
+the same poses at the same places along its path, only sooner or later. A bed without rate
+dependence meets the same loads at every scale (docs/fidelity.md, session 12).
 ``--physics-step-s``, ``--solver-iterations`` and ``--no-friction-anchors`` set the engine. A
 granular bed's drag should not depend on the speed at these rates (docs/fidelity.md, session 9)::
 
@@ -77,10 +79,9 @@ class PushResult:
 
 
 def _prepared_plan(
-    backend: SimBackend, trial: int, primitives: bool, scoop: ScoopConfig
+    backend: SimBackend, trial: int, plan: PrimitivesConfig, scoop: ScoopConfig
 ) -> Trajectory:
     """The planned scoop of trial ``trial`` (start point ``trial % 2``), its bed prepared."""
-    plan = PAPER_BEST_PRIMITIVES if primitives else PrimitivesConfig()
     start = scoop.start_points_m[trial % len(scoop.start_points_m)]
     traj = plan_scoop(scoop, plan, start)
     backend.prepare_scoop(ScoopSetup(traj.poses[0], trial, trial, "probe", traj.region_xy_m()))
@@ -88,7 +89,11 @@ def _prepared_plan(
 
 
 def stiff_push(
-    backend: SimBackend, trial: int, primitives: bool, scoop: ScoopConfig = PAPER_SCOOP
+    backend: SimBackend,
+    trial: int,
+    primitives: bool,
+    scoop: ScoopConfig = PAPER_SCOOP,
+    plan: PrimitivesConfig = PAPER_BEST_PRIMITIVES,
 ) -> PushResult:
     """Push the planned tip path of trial ``trial`` (start point ``trial % 2``, bed variant).
 
@@ -97,13 +102,14 @@ def stiff_push(
             ``servo_lookahead_s: null`` and ``joint_stiffness_nm_per_rad: null``, as ``main`` builds
             it, for the bed's own loads).
         trial: trial index: start point and bed variant, as in a run.
-        primitives: the paper's best primitives (else plain PDS).
+        primitives: push with ``plan``'s primitives (else plain PDS).
         scoop: the scoop geometry.
+        plan: the primitives of a primitives push (default the paper's best).
 
     Returns:
         The loads of the penetrate and drag phases.
     """
-    traj = _prepared_plan(backend, trial, primitives, scoop)
+    traj = _prepared_plan(backend, trial, plan if primitives else PrimitivesConfig(), scoop)
     forces, phases = [], []
     started = time.perf_counter()
     for i in range(len(traj.t_s)):
@@ -165,7 +171,7 @@ def penetrate_and_hold(
     Returns:
         The load at the stop and during the hold, and the tip's drift while held.
     """
-    traj = _prepared_plan(backend, trial, False, scoop)
+    traj = _prepared_plan(backend, trial, PrimitivesConfig(), scoop)
     pushed, last = [], traj.poses[0]
     for i in range(len(traj.t_s)):
         if traj.phase_at(i) != "penetrate":
@@ -206,7 +212,7 @@ def main(argv: list[str] | None = None) -> None:
         type=_positive,
         nargs="+",
         default=[1.0],
-        help="PDS pushes at these multiples of the paper's penetrate and drag speeds",
+        help="push at these multiples of the paper's speeds (and of the primitives' frequencies)",
     )
     parser.add_argument(
         "--physics-step-s", type=float, default=None, help="engine time step (default 0.002)"
@@ -257,7 +263,13 @@ def main(argv: list[str] | None = None) -> None:
                         _print_holds(backend, args.terrain, trial, args.hold_s, args.speed_scale)
                         continue
                     for primitives, scale in _pushes(args.pds_only, args.speed_scale):
-                        res = stiff_push(backend, trial, primitives, _scaled(PAPER_SCOOP, scale))
+                        res = stiff_push(
+                            backend,
+                            trial,
+                            primitives,
+                            _scaled(PAPER_SCOOP, scale),
+                            _scaled_primitives(PAPER_BEST_PRIMITIVES, scale),
+                        )
                         print(
                             f"{args.terrain} margin {margin:.2f} freeze {radius:>4s} trial {trial} "
                             f"{'primitives' if primitives else 'PDS':10s} speed x{scale:g} "
@@ -294,11 +306,9 @@ def _positive(text: str) -> float:
 
 
 def _pushes(pds_only: bool, scales: list[float]) -> list[tuple[bool, float]]:
-    """(primitives, speed scale) of each push: PDS at every scale, the primitives at 1 only."""
-    pushes = [(False, scale) for scale in scales]
-    if not pds_only:
-        pushes.append((True, 1.0))
-    return pushes
+    """(primitives, speed scale) of each push: PDS, then the primitives, at every scale."""
+    kinds = (False,) if pds_only else (False, True)
+    return [(primitives, scale) for primitives in kinds for scale in scales]
 
 
 def _scaled(scoop: ScoopConfig, scale: float) -> ScoopConfig:
@@ -309,6 +319,19 @@ def _scaled(scoop: ScoopConfig, scale: float) -> ScoopConfig:
             **scoop.model_dump(),
             "penetrate_speed_m_s": scoop.penetrate_speed_m_s * scale,
             "drag_speed_m_s": scoop.drag_speed_m_s * scale,
+        }
+    )
+
+
+def _scaled_primitives(plan: PrimitivesConfig, scale: float) -> PrimitivesConfig:
+    """The primitives with their swivel and twist frequencies times ``scale``: with
+    :func:`_scaled`'s speeds, the same poses at the same places along the path, ``1 / scale``
+    times later (the dive's shape does not depend on the speeds, docs/trajectory.md)."""
+    return PrimitivesConfig.model_validate(
+        {
+            **plan.model_dump(),
+            "swivel_frequency_hz": plan.swivel_frequency_hz * scale,
+            "twist_frequency_hz": plan.twist_frequency_hz * scale,
         }
     )
 
