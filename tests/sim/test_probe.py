@@ -28,7 +28,7 @@ def test_a_push_reads_the_loads_of_both_phases(make_backend):
     backend = make_backend(
         "gravel", NO_PSTOP, servo_lookahead_s=None, joint_stiffness_nm_per_rad=None
     )
-    result = stiff_push(backend, trial=0, primitives=False, scoop=SHORT)
+    result = stiff_push(backend, trial=0, plan=PrimitivesConfig(), scoop=SHORT)
     assert result.grains == backend.grain_count > 0
     assert result.penetrate_median_n is not None and result.drag_median_n is not None
     # Pushing 3 cm into blocks loads the blade; it is no free-air reading.

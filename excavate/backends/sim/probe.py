@@ -91,9 +91,8 @@ def _prepared_plan(
 def stiff_push(
     backend: SimBackend,
     trial: int,
-    primitives: bool,
+    plan: PrimitivesConfig,
     scoop: ScoopConfig = PAPER_SCOOP,
-    plan: PrimitivesConfig = PAPER_BEST_PRIMITIVES,
 ) -> PushResult:
     """Push the planned tip path of trial ``trial`` (start point ``trial % 2``, bed variant).
 
@@ -102,14 +101,13 @@ def stiff_push(
             ``servo_lookahead_s: null`` and ``joint_stiffness_nm_per_rad: null``, as ``main`` builds
             it, for the bed's own loads).
         trial: trial index: start point and bed variant, as in a run.
-        primitives: push with ``plan``'s primitives (else plain PDS).
+        plan: the primitives pushed (``PrimitivesConfig()``: plain PDS).
         scoop: the scoop geometry.
-        plan: the primitives of a primitives push (default the paper's best).
 
     Returns:
         The loads of the penetrate and drag phases.
     """
-    traj = _prepared_plan(backend, trial, plan if primitives else PrimitivesConfig(), scoop)
+    traj = _prepared_plan(backend, trial, plan, scoop)
     forces, phases = [], []
     started = time.perf_counter()
     for i in range(len(traj.t_s)):
@@ -263,12 +261,12 @@ def main(argv: list[str] | None = None) -> None:
                         _print_holds(backend, args.terrain, trial, args.hold_s, args.speed_scale)
                         continue
                     for primitives, scale in _pushes(args.pds_only, args.speed_scale):
+                        plan = PAPER_BEST_PRIMITIVES if primitives else PrimitivesConfig()
                         res = stiff_push(
                             backend,
                             trial,
-                            primitives,
+                            _scaled_primitives(plan, scale),
                             _scaled(PAPER_SCOOP, scale),
-                            _scaled_primitives(PAPER_BEST_PRIMITIVES, scale),
                         )
                         print(
                             f"{args.terrain} margin {margin:.2f} freeze {radius:>4s} trial {trial} "
