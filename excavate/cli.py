@@ -51,9 +51,9 @@ def _fail(message: str, code: int = EXIT_BAD_INPUT) -> typer.Exit:
     return typer.Exit(code)
 
 
-def _load(path: Path, sets: list[str] | None) -> LoadedExperiment:
+def _load(path: Path, sets: list[str] | None, only: list[str] | None = None) -> LoadedExperiment:
     try:
-        return load_experiment(path, sets or [])
+        return select_conditions(load_experiment(path, sets or []), only or [])
     except ConfigError as exc:
         _print_problems(path, exc)
         raise typer.Exit(EXIT_BAD_INPUT) from None
@@ -217,12 +217,7 @@ def run(
     sets = list(set_ or [])
     if gui:
         sets.append("backend.gui=true")
-    loaded = _load(file, sets)
-    try:
-        loaded = select_conditions(loaded, list(only or []))
-    except ConfigError as exc:
-        _print_problems(file, exc)
-        raise typer.Exit(EXIT_BAD_INPUT) from None
+    loaded = _load(file, sets, only)
     e = loaded.experiment
     if e.backend.type == "ur5e":
         from excavate.backends.ur5e.preview import confirm_run
