@@ -439,6 +439,57 @@ def _versions() -> dict[str, str | None]:
     return out
 
 
+def _cpu() -> dict[str, Any]:
+    """What decides the last bits of the numerics: the CPU, numpy's SIMD kernels, OpenBLAS's core.
+
+    A scoop is chaotic: on another kind of CPU the BLAS and libm results differ in their last
+    bits, and the same seed can end in another outcome (docs/simulator.md, Determinism). Each
+    entry is ``None`` where this platform does not tell.
+    """
+    model = None
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                model = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    simd = None
+    try:
+        from numpy._core._multiarray_umath import __cpu_features__
+
+        simd = sorted(name for name, present in __cpu_features__.items() if present)
+    except ImportError:
+        pass
+    return {
+        "model": model or platform.processor() or None,
+        "numpy_simd": simd,
+        "openblas_core": _openblas_core(),
+        "openblas_coretype_env": os.environ.get("OPENBLAS_CORETYPE"),
+    }
+
+
+def _openblas_core() -> str | None:
+    """The kernel set numpy's bundled OpenBLAS chose for this CPU (e.g. ``Haswell``)."""
+    try:
+        import ctypes
+
+        import numpy as np  # noqa: F401  (loads the library whose core is asked)
+
+        for line in Path("/proc/self/maps").read_text().splitlines():
+            path = line.split()[-1]
+            if "openblas" in Path(path).name and ".so" in path:
+                library = ctypes.CDLL(path)
+                for symbol in ("scipy_openblas_get_corename64_", "openblas_get_corename"):
+                    function = getattr(library, symbol, None)
+                    if function is not None:
+                        function.restype = ctypes.c_char_p
+                        return function().decode()
+    except (OSError, AttributeError, ValueError):
+        pass
+    return None
+
+
 def _now() -> str:
     return _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds")
 
@@ -518,6 +569,7 @@ class RunFolder:
                     "hostname": socket.gethostname(),
                     "platform": platform.platform(),
                     "cpus": os.cpu_count(),
+                    "cpu": _cpu(),
                 },
                 "argv": argv,
                 "started_at": _now(),

@@ -104,6 +104,14 @@ class SimBackendConfig(BaseModel):
         "0.20 with the 0.20 m margin: stiff-push loads as with every grain simulated, "
         "1.6x faster (docs/fidelity.md).",
     )
+    scoop_wall_front_height_m: float | None = Field(
+        None,
+        ge=0.0,
+        le=0.04,
+        description="Height of the scoop's side walls at the cutting edge, rising linearly to "
+        "their 0.04 m at the heel (a tapered wall, built as a staircase of boxes); null: "
+        "rectangular walls, 0.04 m up to the cutting edge (docs/simulator.md, the scoop).",
+    )
     joint_position_gain: float = Field(
         0.3,
         gt=0.0,

@@ -31,6 +31,11 @@ class ScoopGeometry:
         handle_radius_m: radius of the round handle bar.
         handle_tilt_rad: handle direction, rotated back from the scoop's +z towards -x.
         mass_kg: total mass of bowl and handle (steel sheet and bar).
+        wall_front_height_m: height of the side walls at the cutting edge, rising linearly to
+            ``wall_height_m`` at the heel (a tapered side wall); ``None``: rectangular walls,
+            ``wall_height_m`` all along.
+        wall_steps: boxes per tapered side wall: the slope is built as a staircase of this many
+            steps, each as high as the slope at its middle.
     """
 
     length_m: float = 0.07
@@ -41,11 +46,24 @@ class ScoopGeometry:
     handle_radius_m: float = 0.008
     handle_tilt_rad: float = math.radians(15.0)
     mass_kg: float = 0.45
+    wall_front_height_m: float | None = None
+    wall_steps: int = 8
+
+    def side_wall_height_m(self, x_m: np.ndarray | float) -> np.ndarray | float:
+        """Height of the side walls above the bottom plate at ``x_m`` (scoop frame, -L..0)."""
+        if self.wall_front_height_m is None:
+            return self.wall_height_m + 0.0 * np.asarray(x_m)
+        share_to_heel = np.clip(-np.asarray(x_m) / self.length_m, 0.0, 1.0)
+        return (
+            self.wall_front_height_m
+            + (self.wall_height_m - self.wall_front_height_m) * share_to_heel
+        )
 
     @property
     def bowl_volume_cm3(self) -> float:
-        """Geometric volume of the open box bounded by plate, walls and the rim plane."""
-        return self.length_m * self.width_m * self.wall_height_m * 1e6
+        """Geometric volume of the open bowl bounded by plate, walls and the walls' rim."""
+        front = self.wall_height_m if self.wall_front_height_m is None else self.wall_front_height_m
+        return self.length_m * self.width_m * 0.5 * (front + self.wall_height_m) * 1e6
 
     @property
     def handle_dir(self) -> np.ndarray:
@@ -76,15 +94,21 @@ def scoop_parts(g: ScoopGeometry) -> list[BoxPart]:
         g: the scoop geometry.
 
     Returns:
-        Bottom plate, two side walls, back wall and the handle bar (as a thin box).
+        Bottom plate, two side walls (a staircase of boxes each when tapered), back wall and
+        the handle bar (as a thin box).
     """
     t, L, W, H = g.thickness_m, g.length_m, g.width_m, g.wall_height_m
-    parts = [
-        BoxPart((L / 2, W / 2 + t, t / 2), (-L / 2, 0.0, -t / 2)),
-        BoxPart((L / 2, t / 2, H / 2), (-L / 2, W / 2 + t / 2, H / 2)),
-        BoxPart((L / 2, t / 2, H / 2), (-L / 2, -(W / 2 + t / 2), H / 2)),
-        BoxPart((t / 2, W / 2 + t, H / 2), (-L - t / 2, 0.0, H / 2)),
-    ]
+    parts = [BoxPart((L / 2, W / 2 + t, t / 2), (-L / 2, 0.0, -t / 2))]
+    steps = 1 if g.wall_front_height_m is None else g.wall_steps
+    step_length = L / steps
+    for k in range(steps):  # k = 0 at the cutting edge
+        x_mid = -(k + 0.5) * step_length
+        h = float(g.side_wall_height_m(x_mid))
+        for side in (1.0, -1.0):
+            parts.append(
+                BoxPart((step_length / 2, t / 2, h / 2), (x_mid, side * (W / 2 + t / 2), h / 2))
+            )
+    parts.append(BoxPart((t / 2, W / 2 + t, H / 2), (-L - t / 2, 0.0, H / 2)))
     mid = g.mount_point + 0.5 * g.handle_length_m * g.handle_dir
     r = g.handle_radius_m
     # A box along its local z, tilted about y by -tilt so that local z = handle_dir.
@@ -137,5 +161,5 @@ def points_in_bowl(
         & (x <= margin_m)
         & (np.abs(y) <= g.width_m / 2 + margin_m)
         & (z >= 0.0)
-        & (z <= g.wall_height_m + heap_m)
+        & (z <= g.side_wall_height_m(x) + heap_m)
     )
