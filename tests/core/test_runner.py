@@ -40,6 +40,10 @@ def test_run_folder_holds_config_meta_records_and_summary(tmp_path, loaded):
     meta = json.loads((run_dir / "meta.json").read_text())
     assert meta["status"] == "completed" and meta["seed"] == 7 and meta["expected_scoops"] == 4
     assert {"git_commit", "excavate"} <= set(meta["code"]) and "numpy" in meta["versions"]
+    # what decides a chaotic scoop's last bits on this host (docs/simulator.md, Determinism)
+    cpu = meta["host"]["cpu"]
+    assert {"model", "numpy_simd", "openblas_core", "openblas_coretype_env"} == set(cpu)
+    assert cpu["numpy_simd"] is None or "SSE2" in cpu["numpy_simd"] or "ASIMD" in cpu["numpy_simd"]
     assert (run_dir / "config.yaml").is_file() and (run_dir / "terrains" / "imp.yaml").is_file()
     records = load_records(run_dir)
     assert [(r.condition, r.trial) for r in records] == [
