@@ -52,7 +52,7 @@ class ScoopGeometry:
     def side_wall_height_m(self, x_m: np.ndarray | float) -> np.ndarray | float:
         """Height of the side walls above the bottom plate at ``x_m`` (scoop frame, -L..0)."""
         if self.wall_front_height_m is None:
-            return self.wall_height_m + 0.0 * np.asarray(x_m)
+            return np.full(np.shape(x_m), self.wall_height_m)
         share_to_heel = np.clip(-np.asarray(x_m) / self.length_m, 0.0, 1.0)
         return (
             self.wall_front_height_m
