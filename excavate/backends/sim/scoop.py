@@ -62,7 +62,7 @@ class ScoopGeometry:
     @property
     def bowl_volume_cm3(self) -> float:
         """Geometric volume of the open bowl bounded by plate, walls and the walls' rim."""
-        front = self.wall_height_m if self.wall_front_height_m is None else self.wall_front_height_m
+        front = float(self.side_wall_height_m(0.0))  # the walls' height at the cutting edge
         return self.length_m * self.width_m * 0.5 * (front + self.wall_height_m) * 1e6
 
     @property
