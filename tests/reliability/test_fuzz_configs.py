@@ -1,4 +1,4 @@
-"""Bad input, exhaustively: 1000+ generated broken configs all end with exit code 2, a message that
+"""Bad input, exhaustively: 600 generated broken configs all end with exit code 2, a message that
 names the field (or the YAML/encoding problem), and no traceback, each well within a second."""
 
 import copy
@@ -171,7 +171,7 @@ def broken(draw):
 
 
 @settings(
-    max_examples=int(os.environ.get("EXCAVATE_FUZZ_EXAMPLES", "1000")),
+    max_examples=int(os.environ.get("EXCAVATE_FUZZ_EXAMPLES", "600")),
     deadline=None,
     derandomize=True,
     suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],

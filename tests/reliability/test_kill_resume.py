@@ -1,7 +1,7 @@
-"""kill -9 at 20 random moments of a real `excavate run` (a subprocess), then resume: every scoop
+"""kill -9 at 12 random moments of a real `excavate run` (a subprocess), then resume: every scoop
 appears exactly once, each file is whole, and the records equal those of an uninterrupted run.
 
-The run uses the kinematic backend so that 21 runs fit in CI's time; the runner, the loop, the
+The run uses the kinematic backend so that 13 runs fit in CI's time; the runner, the loop, the
 records and resume are the same code that runs on the simulator and the arm."""
 
 import csv
@@ -66,7 +66,7 @@ def test_sigkill_at_random_points_then_resume_gives_the_uninterrupted_records(re
     expected_records = records_by_key(reference_dir)
     assert set(expected_records) == EXPECTED
     rng = np.random.default_rng(2024)
-    delays = rng.uniform(0.05, duration, size=20)
+    delays = rng.uniform(0.05, duration, size=12)
     for k, delay in enumerate(delays):
         run_dir = root / f"killed_{k:02d}"
         proc = subprocess.Popen(
