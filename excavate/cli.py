@@ -46,6 +46,27 @@ SetOption = Annotated[
 ]
 
 
+class Terminated(KeyboardInterrupt):
+    """SIGTERM (``kill``, a batch scheduler, ``docker stop``), raised where Ctrl-C raises
+    ``KeyboardInterrupt``, so that both end a command the same way: the backend disconnected in a
+    ``finally`` (on the UR5e, the arm stopped), the records kept, the run marked ``interrupted``.
+    Without it Python dies at once on SIGTERM and no ``finally`` runs."""
+
+
+def _raise_terminated(signum: int, frame: object) -> None:
+    raise Terminated()
+
+
+@app.callback()
+def _every_command() -> None:
+    signal.signal(signal.SIGTERM, _raise_terminated)
+
+
+def _interrupted_exit_code(exc: KeyboardInterrupt) -> int:
+    """The shell's convention, 128 + the signal: 143 for SIGTERM, 130 for Ctrl-C."""
+    return 128 + (signal.SIGTERM if isinstance(exc, Terminated) else signal.SIGINT)
+
+
 def _fail(message: str, code: int = EXIT_BAD_INPUT) -> typer.Exit:
     err_console.print(f"[bold red]error:[/] {message}", highlight=False)
     return typer.Exit(code)
@@ -254,11 +275,11 @@ def run(
         raise _fail(str(exc)) from None
     except NotImplementedError as exc:
         raise _fail(str(exc), EXIT_NOT_AVAILABLE) from None
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as exc:
         err_console.print(
             f"[yellow]interrupted[/]: records so far are kept; continue with: excavate run --resume {run_dir}"
         )
-        raise typer.Exit(130) from None
+        raise typer.Exit(_interrupted_exit_code(exc)) from None
     progress.print_summary(outcome)
     if outcome.stopped_by:
         err_console.print(
@@ -442,9 +463,9 @@ def tune_gains(
             )
     except TuneError as exc:
         raise _fail(str(exc), exc.code) from None
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as exc:
         err_console.print(f"[yellow]interrupted[/]: the trials so far are in {out_dir}")
-        raise typer.Exit(130) from None
+        raise typer.Exit(_interrupted_exit_code(exc)) from None
     if result.pilot:
         console.print(pilot_table(result.pilot))
     console.print(gains_table(result))
@@ -625,11 +646,11 @@ def tune_primitives(
             )
     except TuneError as exc:
         raise _fail(str(exc), exc.code) from None
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as exc:
         err_console.print(
             f"[yellow]interrupted[/]: the study is kept; continue with --resume --study-dir {folder}"
         )
-        raise typer.Exit(130) from None
+        raise typer.Exit(_interrupted_exit_code(exc)) from None
     console.print(search_table(result.rows, result.best, [d.name for d in dims]))
     note = f"{result.ran} new trial(s)" + (
         f", {result.requeued} interrupted one(s) requeued" if result.requeued else ""

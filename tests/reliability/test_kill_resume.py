@@ -5,6 +5,7 @@ The run uses the kinematic backend so that 13 runs fit in CI's time; the runner,
 records and resume are the same code that runs on the simulator and the arm."""
 
 import csv
+import json
 import os
 import signal
 import subprocess
@@ -117,3 +118,32 @@ def test_out_pointing_at_a_file_or_read_only_folder_is_a_clear_error(reference, 
     assert (
         done.returncode == 2 and "cannot create" in done.stderr and "Traceback" not in done.stderr
     )
+
+
+def test_sigterm_ends_the_run_as_interrupted_and_resume_completes_it(reference, tmp_path):
+    """A scheduler's or ``kill``'s SIGTERM ends a run as Ctrl-C does: the records so far kept,
+    ``meta.json`` says ``interrupted`` (Python's default would die without it), exit 143."""
+    _, config, reference_dir, _ = reference
+    run_dir = tmp_path / "terminated"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "excavate", "run", str(config), "--out", str(run_dir)],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    deadline = time.monotonic() + 60
+    while not list(run_dir.glob("scoops/*/trial_*.json")) and time.monotonic() < deadline:
+        time.sleep(0.01)
+    os.kill(proc.pid, signal.SIGTERM)
+    _, stderr = proc.communicate(timeout=30)
+    assert proc.returncode == 143, stderr
+    assert "interrupted" in stderr and "--resume" in stderr and "Traceback" not in stderr
+    meta = json.loads((run_dir / "meta.json").read_text())
+    assert meta["status"] == "interrupted" and meta["finished_at"] is not None
+    kept = len(list(run_dir.glob("scoops/*/trial_*.json")))
+    assert 1 <= kept < len(EXPECTED)
+
+    done = excavate("run", "--resume", str(run_dir))
+    assert done.returncode == 0, done.stderr
+    assert records_by_key(run_dir) == records_by_key(reference_dir)
+    assert json.loads((run_dir / "meta.json").read_text())["status"] == "completed"

@@ -243,22 +243,26 @@ def test_lost_connection_mid_scoop_stops_the_run_and_keeps_records(tmp_path, hos
     assert not (run_dir / "scoops/base/trial_002.json").exists()  # the run stopped
 
 
-@pytest.mark.parametrize("sigint_ignored", [False, True], ids=["terminal", "background-job"])
-def test_ctrl_c_mid_scoop_stops_the_arm_and_keeps_records(
-    tmp_path, host, start_server, sigint_ignored
+@pytest.mark.parametrize(
+    ("stop_signal", "sigint_ignored", "exit_code"),
+    [(signal.SIGINT, False, 130), (signal.SIGINT, True, 130), (signal.SIGTERM, False, 143)],
+    ids=["terminal", "background-job", "sigterm"],
+)
+def test_ctrl_c_or_sigterm_mid_scoop_stops_the_arm_and_keeps_records(
+    tmp_path, host, start_server, stop_signal, sigint_ignored, exit_code
 ):
     robot = start_server()
     process, run_dir = _start_cli(tmp_path, host, trials=3, sigint_ignored=sigint_ignored)
     _wait_mid_second_scoop(robot, process, run_dir)
     n_before = len(robot.received_commands)
-    process.send_signal(signal.SIGINT)
+    process.send_signal(stop_signal)
     sent_at = time.monotonic()
     assert wait_for(lambda: not robot.program_running, timeout=5.0, poll_s=0.001)
     stop_latency_s = time.monotonic() - sent_at
     code = _finish(process, tmp_path)
 
     log = (tmp_path / "cli.log").read_text()
-    assert code == 130, log
+    assert code == exit_code, log
     assert json.loads((run_dir / "meta.json").read_text())["status"] == "interrupted"
     after = robot.received_commands[n_before:]
     assert SERVO_STOP in after and STOP_SCRIPT in after
@@ -267,7 +271,7 @@ def test_ctrl_c_mid_scoop_stops_the_arm_and_keeps_records(
     first = read_record(run_dir / "scoops/base/trial_000.json")  # verifies the CSV's hash
     assert first is not None and first.status == "ok"
     assert not (run_dir / "scoops/base/trial_001.json").exists()
-    print(f"SIGINT -> program stopped in {stop_latency_s * 1e3:.0f} ms")
+    print(f"{stop_signal.name} -> program stopped in {stop_latency_s * 1e3:.0f} ms")
 
 
 def test_no_controller_is_a_lost_connection(host):
