@@ -104,13 +104,22 @@ class SimBackendConfig(BaseModel):
         "0.20 with the 0.20 m margin: stiff-push loads as with every grain simulated, "
         "1.6x faster (docs/fidelity.md).",
     )
+    scoop_wall_height_m: float = Field(
+        0.04,
+        ge=0.02,
+        le=0.1,
+        description="Height of the scoop's back wall, and of its side walls at the heel. The "
+        "handle stays mounted 0.04 m up the back wall, so the tool frame does not change "
+        "(docs/simulator.md, the scoop).",
+    )
     scoop_wall_front_height_m: float | None = Field(
         None,
         ge=0.0,
-        le=0.04,
+        le=0.1,
         description="Height of the scoop's side walls at the cutting edge, rising linearly to "
-        "their 0.04 m at the heel (a tapered wall, built as a staircase of boxes); null: "
-        "rectangular walls, 0.04 m up to the cutting edge (docs/simulator.md, the scoop).",
+        "scoop_wall_height_m at the heel (a tapered wall, built as a staircase of boxes); null: "
+        "rectangular walls, scoop_wall_height_m up to the cutting edge (docs/simulator.md, "
+        "the scoop).",
     )
     joint_position_gain: float = Field(
         0.3,
@@ -224,6 +233,17 @@ class SimBackendConfig(BaseModel):
     heightmap_cell_m: float = Field(
         0.005, ge=0.001, le=0.05, description="Grid of the overhead height map."
     )
+
+    @model_validator(mode="after")
+    def _front_no_taller_than_heel(self) -> SimBackendConfig:
+        front = self.scoop_wall_front_height_m
+        if front is not None and front > self.scoop_wall_height_m:
+            raise ValueError(
+                f"scoop_wall_front_height_m={front} is taller than the walls at the heel "
+                f"(scoop_wall_height_m={self.scoop_wall_height_m}): the walls taper towards the "
+                "cutting edge, not the other way"
+            )
+        return self
 
     @model_validator(mode="after")
     def _whole_steps_per_period(self) -> SimBackendConfig:

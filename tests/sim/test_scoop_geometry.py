@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from excavate.backends.sim.scoop import ScoopGeometry, points_in_bowl, scoop_parts
+from excavate.backends.sim.scoop import ScoopGeometry, flange_to_tip, points_in_bowl, scoop_parts
 from excavate.backends.sim.ur5e_model import ur5e_scoop_urdf
 from excavate.config.sim import SimBackendConfig
 
@@ -73,3 +73,24 @@ def test_config_front_height_is_bounded_by_the_wall():
     assert SimBackendConfig(scoop_wall_front_height_m=0.0).scoop_wall_front_height_m == 0.0
     with pytest.raises(ValueError, match="scoop_wall_front_height_m"):
         SimBackendConfig(scoop_wall_front_height_m=0.05)
+    taller = SimBackendConfig(scoop_wall_height_m=0.06, scoop_wall_front_height_m=0.05)
+    assert taller.scoop_wall_front_height_m == 0.05
+
+
+def test_a_taller_heel_deepens_the_bowl_but_keeps_the_tool_frame():
+    """Taller walls add volume at the heel; the handle's mount, hence the TCP, stays put."""
+    tall = ScoopGeometry(wall_height_m=0.06, wall_front_height_m=0.0)
+    assert tall.bowl_volume_cm3 == pytest.approx(7 * 7.5 * 6 / 2)
+    np.testing.assert_allclose(flange_to_tip(tall), flange_to_tip(RECTANGULAR))
+    (back_wall,) = [
+        b
+        for b in scoop_parts(tall)
+        if b.center[0] == pytest.approx(-tall.length_m - tall.thickness_m / 2)
+    ]
+    assert _top_and_bottom(back_wall) == pytest.approx((0.06, 0.0))
+    heel_step = min(_side_wall_boxes(tall), key=lambda b: b.center[0])
+    assert _top_and_bottom(heel_step)[0] == pytest.approx(0.06 * (1 - 0.5 / tall.wall_steps))
+    # a grain 5 cm up at the heel is held by the tall bowl, not by the 4 cm one
+    heel_grain = np.array([[-0.065, 0.0, 0.05]])
+    assert points_in_bowl(heel_grain, tall, 0.0, 0.0).all()
+    assert not points_in_bowl(heel_grain, TAPERED, 0.0, 0.0).any()

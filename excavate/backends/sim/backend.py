@@ -85,7 +85,10 @@ class SimBackend(Backend):
         self.terrain = terrain
         self.surface_z_m = surface_z_m
         self.cache_dir = Path(cache_dir)
-        self.geometry = ScoopGeometry(wall_front_height_m=config.scoop_wall_front_height_m)
+        self.geometry = ScoopGeometry(
+            wall_height_m=config.scoop_wall_height_m,
+            wall_front_height_m=config.scoop_wall_front_height_m,
+        )
         self._T_flange_tip = flange_to_tip(self.geometry)
         self._steps_per_period = int(round(CONTROL_PERIOD_S / config.physics_step_s))
         self._safety = ProtectiveStop(

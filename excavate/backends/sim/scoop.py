@@ -5,7 +5,7 @@ heel to tip along the longitudinal axis, y across the cutting edge, z = x × y. 
 bowl opening faces +z: the bottom plate lies in the x-y plane behind the tip (x in [-L, 0]), the
 side walls and the back wall rise along +z, the front (the cutting edge) is open.
 
-The handle leaves the top of the back wall towards the flange in the direction ``handle_dir``
+The handle leaves the back wall (at its top, for the default 4 cm walls) towards the flange in the direction ``handle_dir``
 (scoop frame), half-way (15 degrees back from +z) between the directions that keep the wrist
 above the bed at the attack pitch (+60 degrees) and at the closing pitch (-30 degrees).
 """
@@ -25,9 +25,10 @@ class ScoopGeometry:
     Attributes:
         length_m: bottom plate length, heel to tip.
         width_m: cutting-edge width (inner, between the side walls).
-        wall_height_m: height of the side and back walls above the bottom plate.
+        wall_height_m: height of the back wall, and of the side walls at the heel, above the
+            bottom plate.
         thickness_m: sheet thickness.
-        handle_length_m: from the top of the back wall to the flange.
+        handle_length_m: from the handle's mount on the back wall to the flange.
         handle_radius_m: radius of the round handle bar.
         handle_tilt_rad: handle direction, rotated back from the scoop's +z towards -x.
         mass_kg: total mass of bowl and handle (steel sheet and bar).
@@ -36,6 +37,9 @@ class ScoopGeometry:
             ``wall_height_m`` all along.
         wall_steps: boxes per tapered side wall: the slope is built as a staircase of this many
             steps, each as high as the slope at its middle.
+        handle_mount_height_m: where the handle meets the back wall, above the bottom plate. It
+            stays at the 4 cm scoop's rim when the walls are made taller, so that a taller bowl
+            leaves the tool's frame (TCP) and the arm's posture unchanged.
     """
 
     length_m: float = 0.07
@@ -48,6 +52,7 @@ class ScoopGeometry:
     mass_kg: float = 0.45
     wall_front_height_m: float | None = None
     wall_steps: int = 8
+    handle_mount_height_m: float = 0.04
 
     def side_wall_height_m(self, x_m: np.ndarray | float) -> np.ndarray | float:
         """Height of the side walls above the bottom plate at ``x_m`` (scoop frame, -L..0)."""
@@ -67,13 +72,13 @@ class ScoopGeometry:
 
     @property
     def handle_dir(self) -> np.ndarray:
-        """Unit vector (scoop frame) from the top of the back wall towards the flange."""
+        """Unit vector (scoop frame) from the handle's mount on the back wall towards the flange."""
         return np.array([-math.sin(self.handle_tilt_rad), 0.0, math.cos(self.handle_tilt_rad)])
 
     @property
     def mount_point(self) -> np.ndarray:
         """Where the handle meets the back wall (scoop frame)."""
-        return np.array([-self.length_m, 0.0, self.wall_height_m])
+        return np.array([-self.length_m, 0.0, self.handle_mount_height_m])
 
 
 @dataclass(frozen=True)

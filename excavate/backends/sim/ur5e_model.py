@@ -74,7 +74,9 @@ def _scoop_link_xml(g: ScoopGeometry) -> str:
         f'<geometry><box size="{_fmt(tuple(2 * h for h in b.half_extents))}"/></geometry></collision>'
         for b in scoop_parts(g)
     )
-    com = np.array([-g.length_m / 2, 0.0, g.wall_height_m / 2])
+    # Nominal mass properties (the mass is not computed from the sheet either): the centre of the
+    # bowl below the handle's mount, so that taller walls change the bowl's shape only.
+    com = np.array([-g.length_m / 2, 0.0, g.handle_mount_height_m / 2])
     inertia = g.mass_kg * (g.length_m**2 + g.width_m**2) / 12.0
     return (
         f'<link name="scoop"><inertial><origin xyz="{_fmt(com)}" rpy="0 0 0"/>'
