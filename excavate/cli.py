@@ -238,8 +238,11 @@ def run(
     sets = list(set_ or [])
     if gui:
         sets.append("backend.gui=true")
-    loaded = _load(file, sets, only)
-    e = loaded.experiment
+    selected = _load(file, sets, only)  # the conditions to run (--only checked against the file)
+    # A resume keeps the folder's whole experiment, so each condition keeps its index (and its
+    # records' condition_index); --only then picks which conditions' scoops run.
+    loaded = _load(file, sets) if resume is not None and only else selected
+    e = selected.experiment
     if e.backend.type == "ur5e":
         from excavate.backends.ur5e.preview import confirm_run
 
@@ -270,6 +273,7 @@ def run(
             force=force,
             progress=progress,
             argv=sys.argv,
+            only=only if resume is not None else None,
         )
     except RunError as exc:
         raise _fail(str(exc)) from None

@@ -35,7 +35,7 @@ from excavate import __version__
 from excavate.backends import make_backend
 from excavate.backends.base import Backend, ConnectionLostError, ScoopSetup
 from excavate.config.experiment import Condition, Experiment
-from excavate.config.loader import LoadedExperiment
+from excavate.config.loader import LoadedExperiment, condition_matches
 from excavate.config.terrain import TerrainPreset
 from excavate.control.loop import ScoopResult, run_scoop
 from excavate.records import (
@@ -634,6 +634,7 @@ def run_experiment(
     backend_factory: BackendFactory = make_backend,
     executor: str = "local",
     address: str | None = None,
+    only: list[str] | None = None,
 ) -> RunOutcome:
     """Carry out every scoop of an experiment into ``run_dir``.
 
@@ -650,6 +651,9 @@ def run_experiment(
         executor: ``local`` (this process or ``workers`` processes) or ``ray`` (Ray tasks on the
             cluster at ``address``, or on a local Ray instance with ``workers`` CPUs).
         address: the Ray cluster address.
+        only: run only the scoops of the conditions matching these patterns (``--only`` on a
+            resume). The conditions keep their places in the folder's experiment, so their
+            records keep their ``condition_index``.
 
     Returns:
         The outcome with the per-condition summary.
@@ -665,10 +669,14 @@ def run_experiment(
         folder.create(loaded, argv or sys.argv)
     cache_dir = cache_dir or default_cache_dir()
     tasks = scoop_tasks(loaded.experiment)
+    if only:
+        tasks = [t for t in tasks if condition_matches(t.condition, only)]
     todo = [t for t in tasks if read_record(scoop_paths(run_dir, t.condition, t.trial)[0]) is None]
     skipped = len(tasks) - len(todo)
     if progress is not None:
-        progress.start(tasks, skipped_records=load_records(run_dir))
+        wanted = {(t.condition, t.trial) for t in tasks}
+        done = [r for r in load_records(run_dir) if (r.condition, r.trial) in wanted]
+        progress.start(tasks, skipped_records=done)
     ran = 0
     status = "failed"
     stopped_by: str | None = None

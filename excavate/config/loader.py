@@ -189,6 +189,11 @@ def validate_raw(
     return LoadedExperiment(experiment=experiment, terrains=terrains, source=source)
 
 
+def condition_matches(name: str, patterns: list[str]) -> bool:
+    """Whether condition ``name`` matches one of ``patterns`` (shell wildcards, as ``--only``)."""
+    return any(fnmatch.fnmatchcase(name, pattern) for pattern in patterns)
+
+
 def select_conditions(loaded: LoadedExperiment, patterns: list[str]) -> LoadedExperiment:
     """Keep only the conditions whose names match one of ``patterns`` (shell wildcards).
 
@@ -218,11 +223,11 @@ def select_conditions(loaded: LoadedExperiment, patterns: list[str]) -> LoadedEx
             file,
         )
         for pattern in patterns
-        if not any(fnmatch.fnmatchcase(c.name, pattern) for c in conditions)
+        if not any(condition_matches(c.name, [pattern]) for c in conditions)
     ]
     if problems:
         raise ConfigError(problems)
-    kept = [c for c in conditions if any(fnmatch.fnmatchcase(c.name, p) for p in patterns)]
+    kept = [c for c in conditions if condition_matches(c.name, patterns)]
     return LoadedExperiment(
         experiment=loaded.experiment.model_copy(update={"conditions": kept}),
         terrains={c.name: loaded.terrains[c.name] for c in kept if c.name in loaded.terrains},
