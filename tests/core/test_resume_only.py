@@ -62,12 +62,10 @@ def test_resume_with_only_keeps_each_conditions_index_and_runs_only_that_conditi
 
 
 def test_resume_with_an_only_pattern_that_matches_nothing_is_a_clear_error(tmp_path):
-    config = tmp_path / "run.yaml"
-    config.write_text(CONFIG)
-    run_dir = tmp_path / "run"
-    cli = CliRunner()
-    assert cli.invoke(app, ["run", str(config), "--out", str(run_dir)]).exit_code == 0
-    result = cli.invoke(app, ["run", "--resume", str(run_dir), "--only", "*.gravel"])
+    run_dir = tmp_path / "run"  # the pattern is checked against the folder's config first
+    run_dir.mkdir()
+    (run_dir / "config.yaml").write_text(CONFIG)
+    result = CliRunner().invoke(app, ["run", "--resume", str(run_dir), "--only", "*.gravel"])
     assert result.exit_code == 2
     assert "'*.gravel' matches no condition" in result.output
     assert "Traceback" not in result.output
