@@ -24,6 +24,7 @@ from excavate.report.figures import plot_strobe, plot_sweep, plot_traces, select
 from excavate.report.figures.sweep import ERROR_BARS
 from excavate.report.model import Report
 from excavate.report.reference import Comparison, attach, compare, load_reference, renderable
+from excavate.report.stops import StopTiming, build_stop_timing
 from excavate.report.sweep import build_sweep
 from excavate.report.tables import (
     render_csv,
@@ -44,6 +45,7 @@ __all__ = [
     "Report",
     "ReportError",
     "ReportResult",
+    "StopTiming",
     "assemble",
     "build_report",
     "make_figures",
@@ -88,7 +90,8 @@ class ReportResult:
 def assemble(
     run_dirs: list[Path], volume_method: str = "held_bulk", baseline: str | None = None
 ) -> Report:
-    """Load and merge runs and compute the ablation table and the sweep points.
+    """Load and merge runs and compute the ablation table, the sweep points and where the
+    P-stops come.
 
     Args:
         run_dirs: run folders.
@@ -103,7 +106,12 @@ def assemble(
     """
     collection = load_runs([Path(p) for p in run_dirs])
     table = build_ablation(collection, volume_method, baseline)
-    return Report(collection, table, build_sweep(collection, volume_method))
+    return Report(
+        collection,
+        table,
+        build_sweep(collection, volume_method),
+        stops=build_stop_timing(collection, table),
+    )
 
 
 def make_figures(

@@ -7,18 +7,21 @@ from pathlib import Path
 
 from excavate.report.ablation import AblationTable
 from excavate.report.collect import Collection
+from excavate.report.stops import StopTiming
 from excavate.report.sweep import SweepPoint
 
 
 @dataclass
 class Report:
-    """The built report: the merged runs, the ablation table, the sweep points and figures."""
+    """The built report: the merged runs, the ablation table, the sweep points, where the
+    P-stops come (one row per cell of the table) and figures."""
 
     collection: Collection
     ablation: AblationTable
     sweep: list[SweepPoint]
     figures: list[Path] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
+    stops: list[StopTiming] = field(default_factory=list)
 
     @property
     def all_notes(self) -> list[str]:

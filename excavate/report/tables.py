@@ -3,6 +3,9 @@
 Markdown and LaTeX bold, and the rich table highlights, the best value per material of each of
 volume mean, P-stop rate and completion, as the paper's Table does. CSV and JSON keep full
 precision; the human formats round as the paper does (volume 0.1 cm³, rates 1 %).
+
+When any scoop P-stopped, the human formats and JSON add a second table, where the P-stops come
+(:mod:`excavate.report.stops`); CSV holds the ablation table alone.
 """
 
 from __future__ import annotations
@@ -22,6 +25,7 @@ from excavate.report.ablation import Cell
 from excavate.report.formatting import interval, mean_pm_std, num, p_value
 from excavate.report.model import Report
 from excavate.report.stats import Interval, PValue
+from excavate.report.stops import STOP_WHERE, StopTiming
 from excavate.report.sweep import SWEEP_RULE, SweepPoint
 
 HEADERS: tuple[str, ...] = (
@@ -75,6 +79,54 @@ def cell_texts(cell: Cell) -> list[tuple[str, bool]]:
     ]
 
 
+STOP_TITLE = "Where the P-stops come"
+
+
+def _stop_columns(report: Report) -> tuple[str, ...]:
+    """The phases of :data:`STOP_WHERE` to show: "unknown" only when a stop has no phase."""
+    unknown = any(row.where["unknown"] for row in report.stops)
+    return tuple(w for w in STOP_WHERE if w != "unknown" or unknown)
+
+
+def stop_headers(report: Report) -> tuple[str, ...]:
+    """The columns of the P-stop table."""
+    return (
+        "Method",
+        "Material",
+        "P-stops",
+        *_stop_columns(report),
+        "Median stop (s)",
+        "Median completion of stopped (%)",
+        "Median force at stop (N)",
+    )
+
+
+def stop_texts(row: StopTiming, report: Report) -> list[str]:
+    """The human-readable columns of :func:`stop_headers` for a row."""
+    return [
+        row.method,
+        row.material,
+        f"{row.pstops}/{row.n}",
+        *(str(row.where[w]) for w in _stop_columns(report)),
+        num(row.time_median_s, 2),
+        num(row.completion_median_pct, 0),
+        num(row.force_median_n, 0),
+    ]
+
+
+def stop_caption() -> str:
+    """What the P-stop table shows."""
+    return (
+        "P-stops by phase of the plan; the drag is split at its midpoint. Medians over the "
+        "stopped scoops: stop time from the start of the plan, completion, force norm of the "
+        "wrench at the stop. Failed scoops excluded."
+    )
+
+
+def _has_stops(report: Report) -> bool:
+    return any(row.pstops for row in report.stops)
+
+
 def caption(report: Report) -> str:
     """What the table shows: volume method and rule, baseline, interval and tests."""
     t = report.ablation
@@ -113,6 +165,13 @@ def rich_renderable(report: Report) -> RenderableType:
         previous = cell.method
         table.add_row(*(Text(t, style="bold green" if best else "") for t, best in texts))
     parts: list[RenderableType] = [table]
+    if _has_stops(report):
+        stops = Table(title=STOP_TITLE, caption=stop_caption())
+        for h in stop_headers(report):
+            stops.add_column(h, justify="left" if h in ("Method", "Material") else "right")
+        for row in report.stops:
+            stops.add_row(*stop_texts(row, report))
+        parts += [Text(""), stops]
     for title, lines in _sections(report):
         if lines:
             parts.append(Text(f"\n{title}:", style="bold"))
@@ -143,6 +202,12 @@ def render_markdown(report: Report) -> str:
     for cell in report.ablation.cells:
         texts = [f"**{t}**" if best else t for t, best in cell_texts(cell)]
         lines.append("| " + " | ".join(texts) + " |")
+    if _has_stops(report):
+        headers = stop_headers(report)
+        lines += ["", f"## {STOP_TITLE}", "", stop_caption(), ""]
+        lines.append("| " + " | ".join(headers) + " |")
+        lines.append("|" + "|".join(":--" if i < 2 else "--:" for i in range(len(headers))) + "|")
+        lines += ["| " + " | ".join(stop_texts(row, report)) + " |" for row in report.stops]
     for title, items in _sections(report):
         if items:
             lines += ["", f"### {title}", ""] + [f"- {item}" for item in items]
@@ -221,10 +286,32 @@ def render_latex(report: Report) -> str:
             first = rf"\multirow{{{len(block)}}}{{*}}{{{latex_escape(method)}}}" if k == 0 else ""
             out.append(f"        {first} & " + " & ".join(texts) + r" \\")
     out += [r"        \bottomrule", r"    \end{tabular}", r"\end{table}"]
+    if _has_stops(report):
+        out += _latex_stops(report)
     for title, items in _sections(report):
         if items:
             out += ["%", f"% {title}:"] + [f"%   {item}" for item in items]
     return "\n".join(out) + "\n"
+
+
+def _latex_stops(report: Report) -> list[str]:
+    headers = [latex_escape(h) for h in stop_headers(report)]
+    out = [
+        r"\begin{table}[tbp]",
+        r"    \centering",
+        f"    \\caption{{{latex_escape(STOP_TITLE + '. ' + stop_caption())}}}",
+        r"    \label{tab:pstop_timing}",
+        r"    \small",
+        r"    \begin{tabular}{@{}ll" + "c" * (len(headers) - 2) + "@{}}",
+        r"        \toprule",
+        "        " + " & ".join(headers) + r" \\",
+        r"        \midrule",
+    ]
+    out += [
+        "        " + " & ".join(latex_escape(t) for t in stop_texts(row, report)) + r" \\"
+        for row in report.stops
+    ]
+    return out + [r"        \bottomrule", r"    \end{tabular}", r"\end{table}"]
 
 
 # --------------------------------------------------------------------------- CSV and JSON
@@ -299,6 +386,11 @@ def report_dict(report: Report) -> dict[str, Any]:
             "tests": {"volume": "mannwhitneyu two-sided", "pstop": "fisher_exact two-sided"},
             "rows": [cell_dict(c, t.volume_method) for c in t.cells],
         },
+        "pstop_timing": {
+            "where": list(STOP_WHERE),
+            "drag_split": "midpoint of the drag, from each scoop's phase_start_s",
+            "rows": [_stop_dict(row) for row in report.stops],
+        },
         "sweep": {
             "volume_method": t.volume_method,
             "volume_rule": SWEEP_RULE,
@@ -325,6 +417,19 @@ def report_dict(report: Report) -> dict[str, Any]:
         "missing": report.missing_lines(),
         "notes": report.all_notes,
         "figures": [str(p) for p in report.figures],
+    }
+
+
+def _stop_dict(row: StopTiming) -> dict[str, Any]:
+    return {
+        "method": row.method,
+        "material": row.material,
+        "n": row.n,
+        "pstops": row.pstops,
+        "where": dict(row.where),
+        "time_median_s": _number(row.time_median_s),
+        "completion_median_pct": _number(row.completion_median_pct),
+        "force_median_n": _number(row.force_median_n),
     }
 
 

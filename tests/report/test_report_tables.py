@@ -48,7 +48,10 @@ def test_cells_match_numpy(ablation_run: Path):
 def test_markdown_numbers_and_bold(ablation_run: Path):
     text = render(assemble([ablation_run]), "md")
     base, best = expected(BASE), expected(BEST)
-    rows = {line.split("|")[1].strip(): line for line in text.splitlines() if line.startswith("| ")}
+    ablation = text.split("## Where the P-stops come")[0]  # the second table: test_report_stops
+    rows = {
+        line.split("|")[1].strip(): line for line in ablation.splitlines() if line.startswith("| ")
+    }
     assert f"| {base['mean']:.1f} ± {base['std']:.1f} |" in rows["impedance_pds"]
     assert f"| {base['pstop']:.0f} |" in rows["impedance_pds"]
     assert f"| {base['completion']:.0f} |" in rows["impedance_pds"]
