@@ -1,7 +1,7 @@
 """Where the protective stops come: per method and material, the P-stops by phase of the plan.
 
-The paper says of RAIC + PDS that its P-stops come "often during the penetration phase or early
-drag phase", so the drag is split at its midpoint (in the plan's time, from the scoop's own
+The paper says of its gravel and slate that P-stops came "often during the penetration phase or
+early drag phase", so the drag is split at its midpoint (in the plan's time, from the scoop's own
 ``phase_start_s``). With each row, the stopped scoops' stop times, their completion and the
 force at the stop, as medians: when the stops come is part of whether a simulated row fails
 for the paper's reasons.
