@@ -4,8 +4,8 @@ Markdown and LaTeX bold, and the rich table highlights, the best value per mater
 volume mean, P-stop rate and completion, as the paper's Table does. CSV and JSON keep full
 precision; the human formats round as the paper does (volume 0.1 cm³, rates 1 %).
 
-When any scoop P-stopped, the human formats and JSON add a second table, where the P-stops come
-(:mod:`excavate.report.stops`); CSV holds the ablation table alone.
+When any scoop P-stopped, the human formats add a second table, where the P-stops come
+(:mod:`excavate.report.stops`); JSON always holds it, CSV holds the ablation table alone.
 """
 
 from __future__ import annotations

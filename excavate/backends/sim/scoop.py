@@ -5,9 +5,10 @@ heel to tip along the longitudinal axis, y across the cutting edge, z = x × y. 
 bowl opening faces +z: the bottom plate lies in the x-y plane behind the tip (x in [-L, 0]), the
 side walls and the back wall rise along +z, the front (the cutting edge) is open.
 
-The handle leaves the back wall (at its top, for the default 4 cm walls) towards the flange in the direction ``handle_dir``
-(scoop frame), half-way (15 degrees back from +z) between the directions that keep the wrist
-above the bed at the attack pitch (+60 degrees) and at the closing pitch (-30 degrees).
+The handle leaves the back wall (at its top, for the default 4 cm walls) towards the flange in
+the direction ``handle_dir`` (scoop frame), half-way (15 degrees back from +z) between the
+directions that keep the wrist above the bed at the attack pitch (+60 degrees) and at the closing
+pitch (-30 degrees).
 """
 
 from __future__ import annotations
