@@ -13,6 +13,7 @@ from excavate.backends.sim.probe import (
     _pushes,
     _scaled,
     _scaled_primitives,
+    load_by_depth,
     penetrate_and_hold,
     stiff_push,
 )
@@ -34,6 +35,9 @@ def test_a_push_reads_the_loads_of_both_phases(make_backend):
     # Pushing 3 cm into blocks loads the blade; it is no free-air reading.
     assert result.drag_median_n > 5.0
     assert result.penetrate_peak_n >= result.penetrate_median_n
+    # The stiff push takes the tip down to the plan's 3 cm, bin by bin.
+    depths = [depth for depth, _ in result.penetrate_by_depth_n]
+    assert depths[0] == pytest.approx(0.01) and depths[-1] == pytest.approx(0.03)
     assert result.simulated_s > 0.6  # penetrate 0.035 m at 0.04 m/s, then 0.03 m at 0.05 m/s
 
 
@@ -87,3 +91,10 @@ def test_a_hold_reads_the_load_at_the_stop_and_in_each_window_it_covers(make_bac
     # Rigid joints: the held tip stays within a few mm of where it stopped (the joint motors give
     # about 1 mm under 100 N), so what the hold shows is the bed's load, not the arm's.
     assert hold.tip_drift_mm < 3.0
+
+
+def test_the_penetration_load_is_binned_by_the_tips_depth():
+    depths = np.array([-0.004, 0.002, 0.008, 0.010, 0.013, 0.019, 0.0345])
+    forces = np.array([50.0, 1.0, 3.0, 5.0, 10.0, 20.0, 40.0])
+    # Above the surface is left out; (0, 1] cm: 1, 3, 5 N; (1, 2] cm: 10, 20 N; (3, 4] cm: 40 N.
+    assert load_by_depth(forces, depths) == ((0.01, 3.0), (0.02, 15.0), (0.04, 40.0))

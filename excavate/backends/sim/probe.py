@@ -15,11 +15,15 @@ grain freezing were chosen with it):
 factor, and for the primitives their swivel and twist frequencies too, so that the scoop takes
 the same poses at the same places along its path, only sooner or later. A bed without rate
 dependence meets the same loads at every scale (docs/fidelity.md, session 12).
-``--physics-step-s``, ``--solver-iterations`` and ``--no-friction-anchors`` set the engine. A
+``--physics-step-s``, ``--solver-iterations`` and ``--no-friction-anchors`` set the engine, and
+``--scoop-wall-front-height-m`` the scoop's taper (0: the tapered scoop of docs/fidelity.md). A
 granular bed's drag should not depend on the speed at these rates (docs/fidelity.md, session 9)::
 
     python -m excavate.backends.sim.probe gravel --trials 0 --pds-only \
         --speed-scale 1 0.25
+
+Each push also prints the penetration's load by the tip's depth below the bed's nominal surface,
+in 1 cm bins: how soon the bed resists the blade going in (docs/fidelity.md, session 17).
 
 ``--hold-s`` penetrates (PDS) and then holds the last pose that long: a real jam keeps its load
 when the blade stops, so the load during the hold shows whether the bed creeps away from a
@@ -50,6 +54,8 @@ from excavate.trajectory import Trajectory, plan_scoop
 
 from .backend import SimBackend
 
+#: Width of the penetration's depth bins (m): a centimetre, under the smallest gravel grain.
+DEPTH_BIN_M = 0.01
 #: The paper's scoop (the ``ScoopConfig`` defaults: start (0.40, -+0.08), depth 0.07 m, drag
 #: 0.25 m, attack 5 pi/6) and its best primitives.
 PAPER_SCOOP = ScoopConfig()
@@ -66,6 +72,9 @@ class PushResult:
         penetrate_median_n, drag_median_n: median wrist force norm in each phase (None if the
             phase has no samples, as the drag of a full dive).
         penetrate_peak_n: highest force norm in the penetration.
+        penetrate_by_depth_n: (depth, median force norm) of the penetration's samples whose
+            measured tip is between ``depth - DEPTH_BIN_M`` and ``depth`` below the bed's
+            nominal surface, one entry per bin the tip reached (the load as the blade goes in).
         simulated_s: pushed time (penetrate and drag).
         wall_s: wall time of the push itself, the bed's restore excluded.
     """
@@ -74,6 +83,7 @@ class PushResult:
     penetrate_median_n: float | None
     drag_median_n: float | None
     penetrate_peak_n: float | None
+    penetrate_by_depth_n: tuple[tuple[float, float], ...]
     simulated_s: float
     wall_s: float
 
@@ -108,14 +118,16 @@ def stiff_push(
         The loads of the penetrate and drag phases.
     """
     traj = _prepared_plan(backend, trial, plan, scoop)
-    forces, phases = [], []
+    forces, phases, depths = [], [], []
     started = time.perf_counter()
     for i in range(len(traj.t_s)):
         phase = traj.phase_at(i)
         if phase not in ("penetrate", "drag"):
             break
         backend.command(traj.poses[i])
-        forces.append(float(np.linalg.norm(backend.read().wrench[:3])))
+        observation = backend.read()
+        forces.append(float(np.linalg.norm(observation.wrench[:3])))
+        depths.append(backend.surface_z_m - float(observation.pose[2, 3]))
         phases.append(phase)
     wall = time.perf_counter() - started
     f, ph = np.array(forces), np.array(phases)
@@ -130,8 +142,30 @@ def stiff_push(
         penetrate_median_n=median("penetrate"),
         drag_median_n=median("drag"),
         penetrate_peak_n=float(pen.max()) if len(pen) else None,
+        penetrate_by_depth_n=load_by_depth(pen, np.array(depths)[ph == "penetrate"]),
         simulated_s=len(f) * CONTROL_PERIOD_S,
         wall_s=wall,
+    )
+
+
+def load_by_depth(
+    forces_n: np.ndarray, depths_m: np.ndarray, bin_m: float = DEPTH_BIN_M
+) -> tuple[tuple[float, float], ...]:
+    """The median load per depth bin: how the bed's resistance grows as the blade goes in.
+
+    Args:
+        forces_n: (N,) force norm per sample.
+        depths_m: (N,) tip depth below the bed's nominal surface per sample (negative above it).
+        bin_m: bin width; bin ``k`` holds the depths in ``((k - 1) bin_m, k bin_m]``.
+
+    Returns:
+        ``(k bin_m, median force)`` for every bin ``k >= 1`` holding a sample, shallowest first.
+        Samples above the surface are left out.
+    """
+    bins = np.ceil(np.round(depths_m / bin_m, 9)).astype(int)
+    return tuple(
+        (float(k * bin_m), float(np.median(forces_n[bins == k])))
+        for k in np.unique(bins[bins >= 1])
     )
 
 
@@ -224,13 +258,19 @@ def main(argv: list[str] | None = None) -> None:
         help="turn the grains' friction anchors off (the engine before session 11)",
     )
     parser.add_argument(
+        "--scoop-wall-front-height-m",
+        type=float,
+        default=None,
+        help="the side walls' height at the cutting edge (default: the backend's, rectangular)",
+    )
+    parser.add_argument(
         "--hold-s",
         type=_positive,
         default=None,
         help="instead of the pushes: penetrate (PDS), then hold the pose this long",
     )
     args = parser.parse_args(argv)
-    engine = {
+    settings = {
         key: value
         for key, value in (
             ("physics_step_s", args.physics_step_s),
@@ -239,7 +279,9 @@ def main(argv: list[str] | None = None) -> None:
         if value is not None
     }
     if args.no_friction_anchors:
-        engine["friction_anchors"] = False
+        settings["friction_anchors"] = False
+    if args.scoop_wall_front_height_m is not None:
+        settings["scoop_wall_front_height_m"] = args.scoop_wall_front_height_m
     from excavate.runner import default_cache_dir
 
     cache = args.cache_dir or default_cache_dir()
@@ -251,7 +293,7 @@ def main(argv: list[str] | None = None) -> None:
                 activation_radius_m=r,
                 servo_lookahead_s=None,
                 joint_stiffness_nm_per_rad=None,
-                **engine,
+                **settings,
             )
             backend = SimBackend(config, load_terrain(args.terrain), NO_PSTOP, 0.0, cache)
             backend.connect()
@@ -277,6 +319,11 @@ def main(argv: list[str] | None = None) -> None:
                             f"{res.simulated_s:.1f} s in {res.wall_s:.1f} s wall",
                             flush=True,
                         )
+                        profile = ", ".join(
+                            f"{depth * 100:g} cm {load:5.1f} N"
+                            for depth, load in res.penetrate_by_depth_n
+                        )
+                        print(f"    penetration load by tip depth: {profile}", flush=True)
             finally:
                 backend.disconnect()
 
