@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 import yaml
-from conftest import Spec, write_run
+from report_helpers import Spec, write_run
 from typer.testing import CliRunner
 
 from excavate.cli import app

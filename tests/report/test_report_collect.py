@@ -8,7 +8,7 @@ from dataclasses import replace
 from pathlib import Path
 
 import pytest
-from conftest import BASE, BEST, Spec
+from report_helpers import BASE, BEST, Spec
 
 from excavate.report import ReportError, assemble, render
 

@@ -6,7 +6,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 import pytest
-from conftest import Spec
+from report_helpers import Spec
 from rich.console import Console
 
 from excavate.report import ReportError, assemble, build_report, make_figures

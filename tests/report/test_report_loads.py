@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from conftest import Spec, condition_config, scoop_record
+from report_helpers import Spec, condition_config, scoop_record
 
 from excavate.records import TIMESERIES_COLUMNS, timeseries_csv, write_scoop
 from excavate.report.collect import load_runs

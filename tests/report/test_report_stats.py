@@ -6,7 +6,7 @@ import math
 from pathlib import Path
 
 import numpy as np
-from conftest import BASE, BEST
+from report_helpers import BASE, BEST
 from scipy import stats
 
 from excavate.report import assemble

@@ -7,7 +7,7 @@ import json
 from pathlib import Path
 
 import pytest
-from conftest import BASE, Spec, scoop_record, timeseries, write_run
+from report_helpers import BASE, Spec, scoop_record, timeseries, write_run
 
 from excavate.records import write_scoop
 from excavate.report import assemble, render

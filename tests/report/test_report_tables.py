@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import BASE, BEST
+from report_helpers import BASE, BEST
 
 from excavate.report import ReportError, assemble, render
 from excavate.report.tables import latex_escape

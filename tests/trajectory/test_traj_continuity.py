@@ -12,9 +12,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from conftest import step_rotation_rad
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from traj_helpers import step_rotation_rad
 
 from excavate.config.experiment import PrimitivesConfig, ScoopConfig
 from excavate.trajectory import plan_scoop

@@ -7,7 +7,7 @@ import time
 
 import numpy as np
 import pytest
-from conftest import PAPER_ATTACK_PITCH, phase_mask
+from traj_helpers import PAPER_ATTACK_PITCH, phase_mask
 
 from excavate.config.experiment import PrimitivesConfig, ScoopConfig
 from excavate.geometry import rpy_to_matrix

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from conftest import phase_mask
+from traj_helpers import phase_mask
 
 from excavate.config.experiment import PrimitivesConfig, ScoopConfig
 from excavate.trajectory import plan_scoop

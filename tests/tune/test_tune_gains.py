@@ -4,8 +4,8 @@ stops where the ringing falls under the threshold, the pilot picks the hardest t
 import json
 
 import pytest
-from conftest import experiment
 from fakes import factory, quasi_static_fraction
+from tune_helpers import experiment
 
 from excavate.config.loader import load_experiment
 from excavate.records import load_records

@@ -4,8 +4,8 @@ and repeats none, P-stop-bound violations are infeasible, the best point becomes
 import json
 
 import pytest
-from conftest import experiment
 from fakes import factory
+from tune_helpers import experiment
 from typer.testing import CliRunner
 
 from excavate.cli import app
