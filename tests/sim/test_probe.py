@@ -8,11 +8,13 @@ import numpy as np
 import pytest
 from pydantic import ValidationError
 
+from excavate.backends.base import Observation
 from excavate.backends.sim.probe import (
     NO_PSTOP,
     _pushes,
     _scaled,
     _scaled_primitives,
+    creep_push,
     load_by_depth,
     penetrate_and_hold,
     stiff_push,
@@ -98,3 +100,62 @@ def test_the_penetration_load_is_binned_by_the_tips_depth():
     forces = np.array([50.0, 1.0, 3.0, 5.0, 10.0, 20.0, 40.0])
     # Above the surface is left out; (0, 1] cm: 1, 3, 5 N; (1, 2] cm: 10, 20 N; (3, 4] cm: 40 N.
     assert load_by_depth(forces, depths) == ((0.01, 3.0), (0.02, 15.0), (0.04, 40.0))
+
+
+class _WallBed:
+    """A stand-in backend: the tip moves exactly as commanded, and below ``wall_depth_m`` the
+    bed pushes it back up with a spring of ``stiffness_n_per_m`` (a bed that holds the blade)."""
+
+    surface_z_m = 0.0
+
+    def __init__(self, wall_depth_m: float, stiffness_n_per_m: float) -> None:
+        self.wall_depth_m, self.stiffness = wall_depth_m, stiffness_n_per_m
+        self.pose = np.eye(4)
+
+    def prepare_scoop(self, setup) -> Observation:
+        self.pose = setup.start_pose.copy()
+        return self.read()
+
+    def command(self, pose: np.ndarray) -> None:
+        self.pose = pose.copy()
+
+    def read(self) -> Observation:
+        depth = self.surface_z_m - self.pose[2, 3]
+        push_up = self.stiffness * max(0.0, depth - self.wall_depth_m)
+        return Observation(0.0, self.pose.copy(), np.array([0, 0, push_up, 0, 0, 0.0]), False)
+
+
+def test_a_creep_push_comes_to_rest_where_the_bed_holds_the_push():
+    bed = _WallBed(wall_depth_m=0.01, stiffness_n_per_m=5000.0)
+    creep = creep_push(bed, trial=0, force_n=20.0, duration_s=2.0, scoop=SHORT)
+    # The push along the line (60 degrees down) is held when the wall's push up, resolved on the
+    # line, equals it: 5000 N/m x overlap x sin 60 = 20 N.
+    overlap_m = 20.0 / (5000.0 * math.sin(math.pi / 3))
+    assert creep.depth_m == pytest.approx(0.01 + overlap_m, rel=1e-3)
+    assert creep.load_n == pytest.approx(20.0, rel=1e-3)
+    assert abs(creep.speed_mm_s) < 0.01
+    assert not creep.stopped_at_depth
+    # Twice the push goes twice as far into the wall.
+    harder = creep_push(bed, trial=0, force_n=40.0, duration_s=2.0, scoop=SHORT)
+    assert harder.depth_m == pytest.approx(0.01 + 2 * overlap_m, rel=1e-3)
+
+
+def test_a_creep_push_into_a_bed_that_gives_way_goes_at_the_capped_speed_to_the_plans_depth():
+    bed = _WallBed(wall_depth_m=1.0, stiffness_n_per_m=5000.0)  # nothing within reach
+    creep = creep_push(bed, trial=0, force_n=60.0, duration_s=2.0, scoop=SHORT)
+    assert creep.stopped_at_depth
+    assert creep.speed_mm_s == pytest.approx(SHORT.penetrate_speed_m_s * 1e3, rel=1e-6)
+    assert creep.depth_m == pytest.approx(SHORT.depth_m, abs=2e-3)
+
+
+def test_in_gravel_a_harder_creep_push_goes_in_farther(make_backend):
+    backend = make_backend(
+        "gravel", NO_PSTOP, servo_lookahead_s=None, joint_stiffness_nm_per_rad=None
+    )
+    soft, hard = (
+        creep_push(backend, trial=0, force_n=force, duration_s=0.6, scoop=SHORT)
+        for force in (5.0, 40.0)
+    )
+    assert hard.depth_m > soft.depth_m + 0.005
+    # The bed's load never exceeds the push by much: the blade is not driven past it.
+    assert soft.load_n < 5.0 + 3.0 and hard.load_n < 40.0 + 10.0

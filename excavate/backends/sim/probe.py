@@ -25,6 +25,13 @@ granular bed's drag should not depend on the speed at these rates (docs/fidelity
 Each push also prints the penetration's load by the tip's depth below the bed's nominal surface,
 in 1 cm bins: how soon the bed resists the blade going in (docs/fidelity.md, session 17).
 
+``--creep-n`` pushes the blade along the penetration's line with a constant force instead (a
+damper-only admittance with the paper's B, capped at the plan's speed) and reads how fast the tip
+goes in over the push's second half: a bed that holds the blade brings it to rest, one that
+gives way lets it creep in (docs/fidelity.md, session 17)::
+
+    python -m excavate.backends.sim.probe gravel --trials 0 --creep-n 20 40 --creep-s 3
+
 ``--hold-s`` penetrates (PDS) and then holds the last pose that long: a real jam keeps its load
 when the blade stops, so the load during the hold shows whether the bed creeps away from a
 stalled scoop (docs/fidelity.md, session 11)::
@@ -169,6 +176,92 @@ def load_by_depth(
     )
 
 
+#: The creep push's damping (N s/m): the paper's linear impedance damping B.
+CREEP_DAMPING_NS_PER_M = 330.0
+#: The creep push's speed cap (m/s): the paper's penetration speed, the fastest a run's plan goes in.
+CREEP_MAX_SPEED_M_S = PAPER_SCOOP.penetrate_speed_m_s
+
+
+@dataclass(frozen=True)
+class CreepResult:
+    """A blade pushed along the penetration's line by a constant force.
+
+    Attributes:
+        force_n: the push.
+        load_n: median load against the push over the push's second half.
+        speed_mm_s: mean speed of the measured tip along the line over the second half: how
+            fast the bed lets the blade in under the push (about 0 where a bed holds it).
+        depth_m: the tip's depth below the bed's nominal surface at the end.
+        stopped_at_depth: True if the push ended early, at the plan's penetration depth.
+    """
+
+    force_n: float
+    load_n: float
+    speed_mm_s: float
+    depth_m: float
+    stopped_at_depth: bool
+
+
+def creep_push(
+    backend: SimBackend,
+    trial: int,
+    force_n: float,
+    duration_s: float,
+    scoop: ScoopConfig = PAPER_SCOOP,
+) -> CreepResult:
+    """Push the blade along the plan's penetration line with a constant force, and read its creep.
+
+    The command advances along the line at ``(force_n - load) / CREEP_DAMPING_NS_PER_M`` (capped
+    at the plan's penetration speed, and never back), the load being the wrist
+    force against the line, with the plan's start orientation held: a damper-only admittance, the
+    impedance controller of a run with its spring replaced by a constant push. A bed that holds
+    the blade brings it to rest under a load equal to the push; a bed that gives way lets it in at
+    a speed that grows with the push. Ideal servo and rigid joints (as :func:`stiff_push`) put the
+    tip on the command.
+
+    Args:
+        backend: a connected simulator backend, built as for :func:`stiff_push`.
+        trial: trial index: start point and bed variant, as in a run.
+        force_n: the constant push along the line (N).
+        duration_s: how long to push; the push ends early at the plan's penetration depth.
+        scoop: the scoop geometry and penetration.
+
+    Returns:
+        The load, the tip's speed along the line over the push's second half, and the depth.
+    """
+    traj = _prepared_plan(backend, trial, PrimitivesConfig(), scoop)
+    start = traj.poses[0]
+    end_of_penetration = traj.poses[int(round(traj.phase_start_s["drag"] / CONTROL_PERIOD_S))]
+    line = end_of_penetration[:3, 3] - start[:3, 3]
+    length_m = float(np.linalg.norm(line))
+    line /= length_m
+    advance_m, loads, along = 0.0, [], []
+    stopped = False
+    for _ in range(int(round(duration_s / CONTROL_PERIOD_S))):
+        observation = backend.read()
+        load = -float(observation.wrench[:3] @ line)
+        loads.append(load)
+        along.append(float((observation.pose[:3, 3] - start[:3, 3]) @ line))
+        speed = np.clip((force_n - load) / CREEP_DAMPING_NS_PER_M, 0.0, CREEP_MAX_SPEED_M_S)
+        advance_m += float(speed) * CONTROL_PERIOD_S
+        if advance_m >= length_m:
+            stopped = True
+            break
+        pose = start.copy()
+        pose[:3, 3] += advance_m * line
+        backend.command(pose)
+    half = len(along) // 2
+    tip = np.array(along[half:])
+    elapsed_s = max(len(tip) - 1, 1) * CONTROL_PERIOD_S
+    return CreepResult(
+        force_n=force_n,
+        load_n=float(np.median(loads[half:])),
+        speed_mm_s=float((tip[-1] - tip[0]) / elapsed_s * 1e3),
+        depth_m=backend.surface_z_m - float(backend.read().pose[2, 3]),
+        stopped_at_depth=stopped,
+    )
+
+
 #: The hold's load is reported as medians over these windows after the stop (s).
 HOLD_WINDOWS_S = ((0.0, 0.1), (0.1, 0.5), (0.5, 1.0), (1.0, 2.0), (2.0, 3.0), (3.0, 5.0))
 
@@ -264,6 +357,16 @@ def main(argv: list[str] | None = None) -> None:
         help="the side walls' height at the cutting edge (default: the backend's, rectangular)",
     )
     parser.add_argument(
+        "--creep-n",
+        type=_positive,
+        nargs="+",
+        default=None,
+        help="instead of the pushes: push the blade along the penetration with these forces",
+    )
+    parser.add_argument(
+        "--creep-s", type=_positive, default=3.0, help="how long each creep push lasts (s)"
+    )
+    parser.add_argument(
         "--hold-s",
         type=_positive,
         default=None,
@@ -299,6 +402,9 @@ def main(argv: list[str] | None = None) -> None:
             backend.connect()
             try:
                 for trial in args.trials:
+                    if args.creep_n is not None:
+                        _print_creeps(backend, args.terrain, trial, args.creep_n, args.creep_s)
+                        continue
                     if args.hold_s is not None:
                         _print_holds(backend, args.terrain, trial, args.hold_s, args.speed_scale)
                         continue
@@ -338,6 +444,21 @@ def _print_holds(
         print(
             f"{terrain} trial {trial} penetration x{scale:g}: stopped at {hold.stop_n:5.1f} N; "
             f"held {windows}; tip drift {hold.tip_drift_mm:.2f} mm",
+            flush=True,
+        )
+
+
+def _print_creeps(
+    backend: SimBackend, terrain: str, trial: int, forces_n: list[float], duration_s: float
+) -> None:
+    """Creep-push trial ``trial`` with each force, printing the load, speed and depth."""
+    for force in forces_n:
+        creep = creep_push(backend, trial, force, duration_s)
+        print(
+            f"{terrain} trial {trial} creep push {force:g} N for {duration_s:g} s: load "
+            f"{creep.load_n:5.1f} N, tip {creep.speed_mm_s:5.2f} mm/s along the line over the "
+            f"second half, {creep.depth_m * 100:4.1f} cm deep"
+            + (" (reached the plan's depth)" if creep.stopped_at_depth else ""),
             flush=True,
         )
 
