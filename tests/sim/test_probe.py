@@ -39,7 +39,7 @@ def test_a_push_reads_the_loads_of_both_phases(make_backend):
     assert result.penetrate_peak_n >= result.penetrate_median_n
     # The stiff push takes the tip down to the plan's 3 cm, bin by bin.
     depths = [depth for depth, _ in result.penetrate_by_depth_n]
-    assert depths[0] == pytest.approx(0.01) and depths[-1] == pytest.approx(0.03)
+    assert depths == pytest.approx([0.01, 0.02, 0.03])
     assert result.simulated_s > 0.6  # penetrate 0.035 m at 0.04 m/s, then 0.03 m at 0.05 m/s
 
 
@@ -96,15 +96,22 @@ def test_a_hold_reads_the_load_at_the_stop_and_in_each_window_it_covers(make_bac
 
 
 def test_the_penetration_load_is_binned_by_the_tips_depth():
-    depths = np.array([-0.004, 0.002, 0.008, 0.010, 0.013, 0.019, 0.0345])
-    forces = np.array([50.0, 1.0, 3.0, 5.0, 10.0, 20.0, 40.0])
-    # Above the surface is left out; (0, 1] cm: 1, 3, 5 N; (1, 2] cm: 10, 20 N; (3, 4] cm: 40 N.
-    assert load_by_depth(forces, depths) == ((0.01, 3.0), (0.02, 15.0), (0.04, 40.0))
+    depths = np.array([-0.004, 0.0, 0.002, 0.008, 0.010, 0.013, 0.019, 0.0345, 0.07])
+    forces = np.array([50.0, 60.0, 1.0, 2.0, 9.0, 10.0, 20.0, 40.0, 70.0])
+    # At or above the surface is left out; (0, 1] cm: 1, 2, 9 N (median 2, not the mean 4);
+    # (1, 2] cm: 10, 20 N; (3, 4] cm: 40 N; 7 cm exactly stays in (6, 7] cm.
+    assert load_by_depth(forces, depths) == (
+        (0.01, 2.0),
+        (0.02, 15.0),
+        (0.04, 40.0),
+        (0.07, 70.0),
+    )
 
 
 class _WallBed:
-    """A stand-in backend: the tip moves exactly as commanded, and below ``wall_depth_m`` the
-    bed pushes it back up with a spring of ``stiffness_n_per_m`` (a bed that holds the blade)."""
+    """A stand-in for the ``SimBackend`` methods that ``creep_push`` uses (``prepare_scoop``,
+    ``command``, ``read``, ``surface_z_m``): the tip moves exactly as commanded, and below
+    ``wall_depth_m`` the bed pushes it back up with a spring of ``stiffness_n_per_m``."""
 
     surface_z_m = 0.0
 
@@ -142,10 +149,13 @@ def test_a_creep_push_comes_to_rest_where_the_bed_holds_the_push():
 
 def test_a_creep_push_into_a_bed_that_gives_way_goes_at_the_capped_speed_to_the_plans_depth():
     bed = _WallBed(wall_depth_m=1.0, stiffness_n_per_m=5000.0)  # nothing within reach
-    creep = creep_push(bed, trial=0, force_n=60.0, duration_s=2.0, scoop=SHORT)
+    slow = SHORT.model_copy(update={"penetrate_speed_m_s": 0.02})
+    creep = creep_push(bed, trial=0, force_n=60.0, duration_s=4.0, scoop=slow)
     assert creep.stopped_at_depth
-    assert creep.speed_mm_s == pytest.approx(SHORT.penetrate_speed_m_s * 1e3, rel=1e-6)
-    assert creep.depth_m == pytest.approx(SHORT.depth_m, abs=2e-3)
+    assert creep.speed_mm_s == pytest.approx(20.0, rel=1e-6)  # the scoop's speed, not the paper's
+    assert creep.depth_m == pytest.approx(slow.depth_m, abs=1e-4)
+    with pytest.raises(ValueError, match="under 4 control periods"):
+        creep_push(bed, trial=0, force_n=60.0, duration_s=0.004, scoop=slow)
 
 
 def test_in_gravel_a_harder_creep_push_goes_in_farther(make_backend):
@@ -156,6 +166,10 @@ def test_in_gravel_a_harder_creep_push_goes_in_farther(make_backend):
         creep_push(backend, trial=0, force_n=force, duration_s=0.6, scoop=SHORT)
         for force in (5.0, 40.0)
     )
+    # In free air 5 N would take the blade 8 mm in within 0.6 s (5 N / 330 N s/m); the bed
+    # holds it at the surface (about 0.1 mm), and it resists 40 N with most of it.
+    assert soft.depth_m < 0.003
+    assert hard.load_n > 20.0
     assert hard.depth_m > soft.depth_m + 0.005
     # The bed's load never exceeds the push by much: the blade is not driven past it.
     assert soft.load_n < 5.0 + 3.0 and hard.load_n < 40.0 + 10.0

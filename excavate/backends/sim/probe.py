@@ -16,7 +16,8 @@ factor, and for the primitives their swivel and twist frequencies too, so that t
 the same poses at the same places along its path, only sooner or later. A bed without rate
 dependence meets the same loads at every scale (docs/fidelity.md, session 12).
 ``--physics-step-s``, ``--solver-iterations`` and ``--no-friction-anchors`` set the engine, and
-``--scoop-wall-front-height-m`` the scoop's taper (0: the tapered scoop of docs/fidelity.md). A
+``--scoop-wall-front-height-m`` the scoop's taper (0: walls from nothing at the lip to the default
+4 cm at the heel, the tapered scoop of docs/fidelity.md's sessions 14-15). A
 granular bed's drag should not depend on the speed at these rates (docs/fidelity.md, session 9)::
 
     python -m excavate.backends.sim.probe gravel --trials 0 --pds-only \
@@ -26,7 +27,7 @@ Each push also prints the penetration's load by the tip's depth below the bed's 
 in 1 cm bins: how soon the bed resists the blade going in (docs/fidelity.md, session 17).
 
 ``--creep-n`` pushes the blade along the penetration's line with a constant force instead (a
-damper-only admittance with the paper's B, capped at the plan's speed) and reads how fast the tip
+damper-only admittance with the paper's B, capped at the plan's penetration speed) and reads how fast the tip
 goes in over the push's second half: a bed that holds the blade brings it to rest, one that
 gives way lets it creep in (docs/fidelity.md, session 17)::
 
@@ -51,13 +52,14 @@ import numpy as np
 from excavate.backends.base import ScoopSetup
 from excavate.config.experiment import (
     PAPER_BEST_PRIMITIVES,
+    ImpedanceConfig,
     PrimitivesConfig,
     PStopLimits,
     ScoopConfig,
 )
 from excavate.config.loader import load_terrain
 from excavate.config.sim import CONTROL_PERIOD_S, SimBackendConfig
-from excavate.trajectory import Trajectory, plan_scoop
+from excavate.trajectory import PHASES, Trajectory, plan_scoop
 
 from .backend import SimBackend
 
@@ -167,8 +169,9 @@ def load_by_depth(
 
     Returns:
         ``(k bin_m, median force)`` for every bin ``k >= 1`` holding a sample, shallowest first.
-        Samples above the surface are left out.
+        Samples at or above the surface are left out.
     """
+    # Rounded first so that a depth on a bin's edge (0.07 / 0.01 = 7.000000000000001) stays in it.
     bins = np.ceil(np.round(depths_m / bin_m, 9)).astype(int)
     return tuple(
         (float(k * bin_m), float(np.median(forces_n[bins == k])))
@@ -177,9 +180,7 @@ def load_by_depth(
 
 
 #: The creep push's damping (N s/m): the paper's linear impedance damping B.
-CREEP_DAMPING_NS_PER_M = 330.0
-#: The creep push's speed cap (m/s): the paper's penetration speed, the fastest a run's plan goes in.
-CREEP_MAX_SPEED_M_S = PAPER_SCOOP.penetrate_speed_m_s
+CREEP_DAMPING_NS_PER_M = ImpedanceConfig().damping_linear_ns_m
 
 
 @dataclass(frozen=True)
@@ -212,7 +213,7 @@ def creep_push(
     """Push the blade along the plan's penetration line with a constant force, and read its creep.
 
     The command advances along the line at ``(force_n - load) / CREEP_DAMPING_NS_PER_M`` (capped
-    at the plan's penetration speed, and never back), the load being the wrist
+    at ``scoop.penetrate_speed_m_s``, and never back), the load being the wrist
     force against the line, with the plan's start orientation held: a damper-only admittance, the
     impedance controller of a run with its spring replaced by a constant push. A bed that holds
     the blade brings it to rest under a load equal to the push; a bed that gives way lets it in at
@@ -228,21 +229,27 @@ def creep_push(
 
     Returns:
         The load, the tip's speed along the line over the push's second half, and the depth.
+
+    Raises:
+        ValueError: ``duration_s`` is too short for a second half of two periods.
     """
+    periods = int(round(duration_s / CONTROL_PERIOD_S))
+    if periods < 4:
+        raise ValueError(f"a creep push of {duration_s} s is under 4 control periods")
     traj = _prepared_plan(backend, trial, PrimitivesConfig(), scoop)
     start = traj.poses[0]
-    end_of_penetration = traj.poses[int(round(traj.phase_start_s["drag"] / CONTROL_PERIOD_S))]
-    line = end_of_penetration[:3, 3] - start[:3, 3]
+    last_penetrate = np.flatnonzero(traj.phase_index == PHASES.index("penetrate"))[-1]
+    line = traj.poses[last_penetrate][:3, 3] - start[:3, 3]
     length_m = float(np.linalg.norm(line))
     line /= length_m
     advance_m, loads, along = 0.0, [], []
     stopped = False
-    for _ in range(int(round(duration_s / CONTROL_PERIOD_S))):
+    for _ in range(periods):
         observation = backend.read()
         load = -float(observation.wrench[:3] @ line)
         loads.append(load)
         along.append(float((observation.pose[:3, 3] - start[:3, 3]) @ line))
-        speed = np.clip((force_n - load) / CREEP_DAMPING_NS_PER_M, 0.0, CREEP_MAX_SPEED_M_S)
+        speed = np.clip((force_n - load) / CREEP_DAMPING_NS_PER_M, 0.0, scoop.penetrate_speed_m_s)
         advance_m += float(speed) * CONTROL_PERIOD_S
         if advance_m >= length_m:
             stopped = True
@@ -252,7 +259,7 @@ def creep_push(
         backend.command(pose)
     half = len(along) // 2
     tip = np.array(along[half:])
-    elapsed_s = max(len(tip) - 1, 1) * CONTROL_PERIOD_S
+    elapsed_s = (len(tip) - 1) * CONTROL_PERIOD_S
     return CreepResult(
         force_n=force_n,
         load_n=float(np.median(loads[half:])),
@@ -356,7 +363,8 @@ def main(argv: list[str] | None = None) -> None:
         default=None,
         help="the side walls' height at the cutting edge (default: the backend's, rectangular)",
     )
-    parser.add_argument(
+    instead = parser.add_mutually_exclusive_group()
+    instead.add_argument(
         "--creep-n",
         type=_positive,
         nargs="+",
@@ -366,7 +374,7 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument(
         "--creep-s", type=_positive, default=3.0, help="how long each creep push lasts (s)"
     )
-    parser.add_argument(
+    instead.add_argument(
         "--hold-s",
         type=_positive,
         default=None,
@@ -429,7 +437,8 @@ def main(argv: list[str] | None = None) -> None:
                             f"{depth * 100:g} cm {load:5.1f} N"
                             for depth, load in res.penetrate_by_depth_n
                         )
-                        print(f"    penetration load by tip depth: {profile}", flush=True)
+                        if profile:
+                            print(f"    penetration load by tip depth: {profile}", flush=True)
             finally:
                 backend.disconnect()
 
