@@ -27,9 +27,9 @@ Each push also prints the penetration's load by the tip's depth below the bed's 
 in 1 cm bins: how soon the bed resists the blade going in (docs/fidelity.md, session 17).
 
 ``--creep-n`` pushes the blade along the penetration's line with a constant force instead (a
-damper-only admittance with the paper's B, capped at the plan's penetration speed) and reads how fast the tip
-goes in over the push's second half: a bed that holds the blade brings it to rest, one that
-gives way lets it creep in (docs/fidelity.md, session 17)::
+damper-only admittance with the paper's B, capped at the plan's penetration speed) and reads how
+fast the tip goes in over the push's second half: a bed that holds the blade brings it to rest,
+one that gives way lets it creep in (docs/fidelity.md, session 17)::
 
     python -m excavate.backends.sim.probe gravel --trials 0 --creep-n 20 40 --creep-s 3
 
@@ -213,9 +213,9 @@ def creep_push(
     """Push the blade along the plan's penetration line with a constant force, and read its creep.
 
     The command advances along the line at ``(force_n - load) / CREEP_DAMPING_NS_PER_M`` (capped
-    at ``scoop.penetrate_speed_m_s``, and never back), the load being the wrist
-    force against the line, with the plan's start orientation held: a damper-only admittance, the
-    impedance controller of a run with its spring replaced by a constant push. A bed that holds
+    at ``scoop.penetrate_speed_m_s``, and never back), the load being the wrist force against the
+    line, with the plan's start orientation held: a damper-only admittance, the impedance
+    controller of a run with its spring replaced by a constant push. A bed that holds
     the blade brings it to rest under a load equal to the push; a bed that gives way lets it in at
     a speed that grows with the push. Ideal servo and rigid joints (as :func:`stiff_push`) put the
     tip on the command.
