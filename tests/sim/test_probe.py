@@ -11,15 +11,18 @@ from pydantic import ValidationError
 from excavate.backends.base import Observation
 from excavate.backends.sim.probe import (
     NO_PSTOP,
+    _parser,
     _pushes,
     _scaled,
     _scaled_primitives,
+    backend_settings,
     creep_push,
     load_by_depth,
     penetrate_and_hold,
     stiff_push,
 )
 from excavate.config.experiment import PAPER_BEST_PRIMITIVES, PrimitivesConfig, ScoopConfig
+from excavate.config.sim import SimBackendConfig
 from excavate.trajectory import plan_scoop
 
 SHORT = ScoopConfig(
@@ -173,3 +176,23 @@ def test_in_gravel_a_harder_creep_push_goes_in_farther(make_backend):
     assert hard.depth_m > soft.depth_m + 0.005
     # The bed's load never exceeds the push by much: the blade is not driven past it.
     assert soft.load_n < 5.0 + 3.0 and hard.load_n < 40.0 + 10.0
+
+
+def test_the_engine_options_set_the_backends_fields_and_leave_the_rest_at_its_defaults():
+    given = backend_settings(
+        _parser().parse_args(["gravel", "--friction-erp", "1.0", "--solver-iterations", "50"])
+    )
+    assert given == {"friction_erp": 1.0, "solver_iterations": 50}
+    assert backend_settings(_parser().parse_args(["gravel"])) == {}
+    off = backend_settings(
+        _parser().parse_args(
+            ["gravel", "--no-friction-anchors", "--scoop-wall-front-height-m", "0"]
+        )
+    )
+    assert off == {"friction_anchors": False, "scoop_wall_front_height_m": 0.0}
+    config = SimBackendConfig(**given)
+    assert (config.friction_erp, config.solver_iterations) == (1.0, 50)
+    with pytest.raises(ValidationError, match="friction_erp"):
+        SimBackendConfig(
+            **backend_settings(_parser().parse_args(["gravel", "--friction-erp", "1.5"]))
+        )

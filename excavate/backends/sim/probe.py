@@ -15,10 +15,10 @@ grain freezing were chosen with it):
 factor, and for the primitives their swivel and twist frequencies too, so that the scoop takes
 the same poses at the same places along its path, only sooner or later. A bed without rate
 dependence meets the same loads at every scale (docs/fidelity.md, session 12).
-``--physics-step-s``, ``--solver-iterations`` and ``--no-friction-anchors`` set the engine, and
-``--scoop-wall-front-height-m`` the scoop's taper (0: walls from nothing at the lip to the default
-4 cm at the heel, the tapered scoop of docs/fidelity.md's sessions 14-15). A
-granular bed's drag should not depend on the speed at these rates (docs/fidelity.md, session 9)::
+``--physics-step-s``, ``--solver-iterations``, ``--no-friction-anchors`` and ``--friction-erp``
+set the engine, and ``--scoop-wall-front-height-m`` the scoop's taper (0: walls from nothing at
+the lip to the default 4 cm at the heel, the tapered scoop of docs/fidelity.md's sessions 14-15).
+A granular bed's drag should not depend on the speed at these rates (docs/fidelity.md, session 9)::
 
     python -m excavate.backends.sim.probe gravel --trials 0 --pds-only \
         --speed-scale 1 0.25
@@ -330,8 +330,8 @@ def penetrate_and_hold(
     return HoldResult(float(np.median(pushed[-periods(0.2) :])), windows, drift * 1e3)
 
 
-def main(argv: list[str] | None = None) -> None:
-    """Print the loads of PDS and primitive pushes per margin, freezing radius and trial."""
+def _parser() -> argparse.ArgumentParser:
+    """The probe's command line."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("terrain", help="terrain preset name")
     parser.add_argument("--margin-m", type=float, nargs="+", default=[0.20])
@@ -358,6 +358,13 @@ def main(argv: list[str] | None = None) -> None:
         help="turn the grains' friction anchors off (the engine before session 11)",
     )
     parser.add_argument(
+        "--friction-erp",
+        type=float,
+        default=None,
+        help="the anchors' frictionERP: the share of a sticking contact's drift corrected per "
+        "step (default 0.8)",
+    )
+    parser.add_argument(
         "--scoop-wall-front-height-m",
         type=float,
         default=None,
@@ -380,12 +387,24 @@ def main(argv: list[str] | None = None) -> None:
         default=None,
         help="instead of the pushes: penetrate (PDS), then hold the pose this long",
     )
-    args = parser.parse_args(argv)
-    settings = {
+    return parser
+
+
+def backend_settings(args: argparse.Namespace) -> dict[str, object]:
+    """The ``SimBackendConfig`` fields that the probe's engine and scoop options set.
+
+    Args:
+        args: the parsed command line.
+
+    Returns:
+        Field name to value, for the options given (the others keep the backend's defaults).
+    """
+    settings: dict[str, object] = {
         key: value
         for key, value in (
             ("physics_step_s", args.physics_step_s),
             ("solver_iterations", args.solver_iterations),
+            ("friction_erp", args.friction_erp),
         )
         if value is not None
     }
@@ -393,6 +412,13 @@ def main(argv: list[str] | None = None) -> None:
         settings["friction_anchors"] = False
     if args.scoop_wall_front_height_m is not None:
         settings["scoop_wall_front_height_m"] = args.scoop_wall_front_height_m
+    return settings
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Print the loads of PDS and primitive pushes per margin, freezing radius and trial."""
+    args = _parser().parse_args(argv)
+    settings = backend_settings(args)
     from excavate.runner import default_cache_dir
 
     cache = args.cache_dir or default_cache_dir()
