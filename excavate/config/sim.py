@@ -16,6 +16,8 @@ CONTROL_PERIOD_S = 0.002  # the UR5e's 500 Hz
 #: Universal Robots do not publish them (docs/simulator.md).
 UR5E_JOINT_STIFFNESS_NM_PER_RAD = (5.0e4, 5.0e4, 5.0e4, 6.1e3, 6.1e3, 6.1e3)
 JointStiffness = Annotated[float, Field(gt=0.0, le=1.0e7)]
+#: Bullet's own warmstartingFactor (btContactSolverInfo), at which every bed is poured.
+BULLET_WARM_STARTING_FACTOR = 0.85
 
 
 class SimBackendConfig(BaseModel):
@@ -82,6 +84,16 @@ class SimBackendConfig(BaseModel):
         le=1.0,
         description="Fraction of an anchored contact's tangential drift corrected per step "
         "(Bullet's frictionERP; its default 0.2).",
+    )
+    warm_starting_factor: float = Field(
+        BULLET_WARM_STARTING_FACTOR,
+        gt=0.0,
+        le=1.0,
+        description="Share of each contact's impulse of the last step that the solver starts "
+        "from (Bullet's warmstartingFactor, its default 0.85; tuned engine only). Below 1 a "
+        "contact under a steady load loses that much each step and 20 iterations must rebuild "
+        "it, so a loaded bed gives way to a slow blade (docs/fidelity.md, session 18). Scoops "
+        "only: the beds are poured at Bullet's 0.85 (their cache is unchanged).",
     )
     engine_preset: Literal["tuned", "pybullet_defaults"] = Field(
         "tuned",

@@ -15,10 +15,10 @@ grain freezing were chosen with it):
 factor, and for the primitives their swivel and twist frequencies too, so that the scoop takes
 the same poses at the same places along its path, only sooner or later. A bed without rate
 dependence meets the same loads at every scale (docs/fidelity.md, session 12).
-``--physics-step-s``, ``--solver-iterations``, ``--no-friction-anchors`` and ``--friction-erp``
-set the engine, and ``--scoop-wall-front-height-m`` the scoop's taper (0: walls from nothing at
-the lip to the default 4 cm at the heel, the tapered scoop of docs/fidelity.md's sessions 14-15).
-A granular bed's drag should not depend on the speed at these rates (docs/fidelity.md, session 9)::
+``--physics-step-s``, ``--solver-iterations``, ``--no-friction-anchors``, ``--friction-erp`` and
+``--warm-starting-factor`` set the engine, and ``--scoop-wall-front-height-m`` the scoop's taper
+(0: walls from nothing at the lip to the default 4 cm at the heel, the tapered scoop of
+docs/fidelity.md's sessions 14-15). A granular bed's drag should not depend on the speed at these rates (docs/fidelity.md, session 9)::
 
     python -m excavate.backends.sim.probe gravel --trials 0 --pds-only \
         --speed-scale 1 0.25
@@ -365,6 +365,12 @@ def _parser() -> argparse.ArgumentParser:
         "step (default 0.8)",
     )
     parser.add_argument(
+        "--warm-starting-factor",
+        type=float,
+        default=None,
+        help="share of each contact's last impulse the solver starts from (default 0.85)",
+    )
+    parser.add_argument(
         "--scoop-wall-front-height-m",
         type=float,
         default=None,
@@ -405,6 +411,7 @@ def backend_settings(args: argparse.Namespace) -> dict[str, object]:
             ("physics_step_s", args.physics_step_s),
             ("solver_iterations", args.solver_iterations),
             ("friction_erp", args.friction_erp),
+            ("warm_starting_factor", args.warm_starting_factor),
         )
         if value is not None
     }

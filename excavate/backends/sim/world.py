@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 import pybullet as p
 
-from excavate.config.sim import SimBackendConfig
+from excavate.config.sim import BULLET_WARM_STARTING_FACTOR, SimBackendConfig
 from excavate.config.terrain import RockObstacle, SlopeObstacle, TerrainPreset
 
 BOX_SIZE_M = (0.6, 0.9, 0.2)  # along world x, along world y, height
@@ -108,6 +108,7 @@ PYBULLET_DEFAULT_ENGINE = {
     "numSolverIterations": 50,
     "contactBreakingThreshold": 0.02,
     "deterministicOverlappingPairs": 1,
+    "warmStartingFactor": BULLET_WARM_STARTING_FACTOR,
 }
 
 
@@ -120,7 +121,8 @@ def configure_engine(config: SimBackendConfig, client: int) -> None:
     process: a world made earlier in the same process would otherwise leave its value behind.
 
     Args:
-        config: backend settings (step, iterations, contact breaking threshold, preset).
+        config: backend settings (step, iterations, contact breaking threshold, friction ERP,
+            warm starting, preset).
         client: PyBullet physics client id.
     """
     p.setGravity(0.0, 0.0, -GRAVITY_M_S2, physicsClientId=client)
@@ -132,6 +134,7 @@ def configure_engine(config: SimBackendConfig, client: int) -> None:
             "contactBreakingThreshold": config.contact_breaking_threshold_m,
             "deterministicOverlappingPairs": 0,
             "frictionERP": config.friction_erp,
+            "warmStartingFactor": config.warm_starting_factor,
         }
     p.setPhysicsEngineParameter(
         fixedTimeStep=config.physics_step_s, numSubSteps=0, physicsClientId=client, **tuned
