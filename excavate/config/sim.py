@@ -198,6 +198,17 @@ class SimBackendConfig(BaseModel):
     approach_speed_m_s: float = Field(
         0.1, gt=0.0, le=0.5, description="Speed of that final descent."
     )
+    approach_stop_force_n: float | None = Field(
+        5.0,
+        gt=0.0,
+        le=60.0,
+        description="The descent stops early where the tool's load has reached this for 3 "
+        "periods, a guarded move (as UR's moveUntilContact): a grain standing above the surface "
+        "at the start point is touched, not pressed into, and the scoop starts from there, its "
+        "controller pulling it on towards the plan (docs/simulator.md). null: always lower onto "
+        "the start pose, whatever the load (before session 18: 10-68 N at the start of half the "
+        "gravel scoops).",
+    )
     restore_relax_s: float = Field(
         0.2,
         ge=0.0,

@@ -52,6 +52,9 @@ PARKED_Q_RAD = (0.0, -math.pi / 2, 0.0, -math.pi / 2, 0.0, 0.0)
 ESCAPE_CHECK_PERIODS = 50
 ESCAPE_MARGIN_M = 0.05
 INITIAL_IK_ITERATIONS = 200
+#: A guarded descent's contact must last this many periods: its first period, a step to the
+#: descent's speed, reads about 27 N of the scoop's own inertia.
+CONTACT_PERIODS = 3
 
 
 class SimBackend(Backend):
@@ -337,30 +340,46 @@ class SimBackend(Backend):
 
     # ------------------------------------------------------------------ Backend interface
 
-    def _move_vertically(self, dz_m: float, speed_m_s: float) -> None:
+    def _move_vertically(
+        self, dz_m: float, speed_m_s: float, stop_force_n: float | None = None
+    ) -> None:
         """Move the tip straight up (or down) by ``dz_m`` keeping its orientation, without P-stop checks.
 
         With rigid joints the path starts at the measured tip. With the gears' compliance it is
         planned for the motors: it starts where the held motors put the tip, and the deflection
         under load is added to every target as it is sent (:meth:`_send_targets`).
+
+        Args:
+            dz_m: the vertical distance (m; negative down).
+            speed_m_s: the speed along it.
+            stop_force_n: if given, the move ends early, held where it is, once the tool force
+                (the wrench of the instant) has been at least this for ``CONTACT_PERIODS``
+                periods in a row.
         """
         if self._compliance is None:
             start = self._tip_pose()
         else:
             start = forward(self._q_cmd, self._T_flange_tip)
         periods = max(1, int(math.ceil(abs(dz_m) / speed_m_s / CONTROL_PERIOD_S)))
+        loaded_periods = 0
         for k in range(1, periods + 1):
             target = start.copy()
             target[2, 3] += dz_m * k / periods
             self._track_ideally(solve_ik(target, self._q_cmd, self._T_flange_tip))
             self._advance(check_pstop=False)
+            loaded = (
+                stop_force_n is not None and np.linalg.norm(self.raw_wrench[:3]) >= stop_force_n
+            )
+            loaded_periods = loaded_periods + 1 if loaded else 0
+            if loaded_periods >= CONTACT_PERIODS:
+                break
         self._hold_at(self._q_cmd)
 
     def prepare_scoop(self, setup: ScoopSetup) -> Observation:
         """Rebuild the world from the cached bed of the trial's variant (``bed_variant``), place the
         tip ``approach_height_m`` above the start pose (joint states set from IK), let the bed relax
-        ``restore_relax_s``, take the 'before' height map, lower the tip onto the start pose, hold
-        briefly.
+        ``restore_relax_s``, take the 'before' height map, lower the tip onto the start pose (stopping
+        on contact, ``approach_stop_force_n``), hold briefly.
 
         Args:
             setup: the scoop's start pose, seed, trial and planned region.
@@ -396,7 +415,11 @@ class SimBackend(Backend):
         )
         self._pstop, self._periods, self._t_s = False, 0, 0.0
         self._safety.reset()
-        self._move_vertically(-self.config.approach_height_m, self.config.approach_speed_m_s)
+        self._move_vertically(
+            -self.config.approach_height_m,
+            self.config.approach_speed_m_s,
+            stop_force_n=self.config.approach_stop_force_n,
+        )
         for _ in range(int(round(self.config.prepare_hold_s / CONTROL_PERIOD_S))):
             self._advance(check_pstop=False)
         T = self._tip_pose()
