@@ -199,15 +199,14 @@ class SimBackendConfig(BaseModel):
         0.1, gt=0.0, le=0.5, description="Speed of that final descent."
     )
     approach_stop_force_n: float | None = Field(
-        5.0,
+        None,
         gt=0.0,
         le=60.0,
-        description="The descent stops early where the tool's load has reached this for 3 "
-        "periods, a guarded move (as UR's moveUntilContact): a grain standing above the surface "
+        description="If set, the descent stops early where the tool's load has reached this for "
+        "3 periods, a guarded move (as UR's moveUntilContact): a grain standing above the surface "
         "at the start point is touched, not pressed into, and the scoop starts from there, its "
-        "controller pulling it on towards the plan (docs/simulator.md). null: always lower onto "
-        "the start pose, whatever the load (before session 18: 10-68 N at the start of half the "
-        "gravel scoops).",
+        "controller pulling it on towards the plan. null (the default): lower onto the start "
+        "pose whatever stands there, as the ur5e backend's moveL does (docs/simulator.md).",
     )
     restore_relax_s: float = Field(
         0.2,
