@@ -16,8 +16,9 @@ CONTROL_PERIOD_S = 0.002  # the UR5e's 500 Hz
 #: Universal Robots do not publish them (docs/simulator.md).
 UR5E_JOINT_STIFFNESS_NM_PER_RAD = (5.0e4, 5.0e4, 5.0e4, 6.1e3, 6.1e3, 6.1e3)
 JointStiffness = Annotated[float, Field(gt=0.0, le=1.0e7)]
-#: Bullet's own warmstartingFactor (btContactSolverInfo), at which every bed is poured.
-BULLET_WARM_STARTING_FACTOR = 0.85
+#: PyBullet's warmstartingFactor: the value every new PyBullet world starts with (its physics server
+#: sets 0.1 over btContactSolverInfo's 0.85), at which every bed is poured.
+PYBULLET_WARM_STARTING_FACTOR = 0.1
 
 
 class SimBackendConfig(BaseModel):
@@ -86,14 +87,16 @@ class SimBackendConfig(BaseModel):
         "(Bullet's frictionERP; its default 0.2).",
     )
     warm_starting_factor: float = Field(
-        BULLET_WARM_STARTING_FACTOR,
+        PYBULLET_WARM_STARTING_FACTOR,
         gt=0.0,
         le=1.0,
-        description="Share of each contact's impulse of the last step that the solver starts "
-        "from (Bullet's warmstartingFactor, its default 0.85; tuned engine only). Below 1 a "
-        "contact under a steady load loses that much each step and 20 iterations must rebuild "
-        "it, so a loaded bed gives way to a slow blade (docs/fidelity.md, session 18). Scoops "
-        "only: the beds are poured at Bullet's 0.85 (their cache is unchanged).",
+        description="Share of its last step's impulse that the solver starts each contact "
+        "between rigid bodies from (grain on grain, grain on the box; not the scoop, a "
+        "multibody): Bullet's warmstartingFactor, PyBullet's 0.1 by default (tuned engine "
+        "only). Below 1 a contact under a steady load loses the rest each step and 20 "
+        "iterations must rebuild it, so a loaded bed gives way to a slow blade "
+        "(docs/fidelity.md, session 18). Scoops only: the beds are poured at PyBullet's 0.1, "
+        "and the bed cache does not depend on it.",
     )
     engine_preset: Literal["tuned", "pybullet_defaults"] = Field(
         "tuned",

@@ -52,10 +52,7 @@ def test_bed_settles_and_a_short_push_stays_finite(make_backend, preset):
     assert float(np.sqrt(np.mean(speeds**2))) < SETTLED_RMS_SPEED_M_S
     assert 0.2 < backend._bed.packing_fraction < 0.75
     obs = backend.prepare_scoop(_setup((0.45, 0.0), drag_m=0.05))
-    # Lowered onto the start pose, or onto a grain above it: the strike-off keeps every grain
-    # whose centre is below the surface, so one can stand half its size above (a guarded descent).
-    assert np.allclose(obs.pose[:2, 3], [0.45, 0.0], atol=0.01)
-    assert -0.01 < obs.pose[2, 3] < backend.terrain.particle.size_max_m / 2 + 0.005
+    assert np.allclose(obs.pose[:3, 3], [0.45, 0.0, 0.0], atol=0.01)  # resting on a grain
     for k, pose in enumerate(pds_path((0.45, 0.0), depth_m=0.04, drag_m=0.05)):
         backend.command(pose)
         assert np.all(np.isfinite(backend.read().wrench))
@@ -79,21 +76,30 @@ def test_pebble_scoop_holds_material(make_backend):
 
 @pytest.mark.parametrize("terrain", ["gravel", "rock_in_soil"])
 def test_the_descent_stops_where_the_scoop_touches_the_bed(make_backend, terrain):
-    # A start pose 3 cm below the surface: the descent meets the bed before it gets there.
+    # A start pose 3 cm below the surface, approached from 5 cm above the surface: the descent
+    # meets the bed before it gets there.
     buried = _setup((0.40, 0.0))
     buried.start_pose[2, 3] = -0.03
     guarded, pressed = (
-        make_backend(terrain, approach_height_m=0.05, approach_stop_force_n=stop)
+        make_backend(terrain, approach_height_m=0.08, approach_stop_force_n=stop)
         for stop in (5.0, None)
     )
     touched, pushed = (backend.prepare_scoop(buried) for backend in (guarded, pressed))
-    # Guarded, it stops on the surface's grains, which stand up to half a grain (2.5 cm) above
-    # the nominal surface at z = 0, and starts under a light load.
-    assert -0.01 < touched.pose[2, 3] < 0.025
+    # Guarded, it comes down through the air (not stopped by its own inertia at the start) onto
+    # the surface's grains, which stand up to half a grain (2.5 cm) above the nominal surface at
+    # z = 0, and starts under a light load.
+    assert -0.01 < touched.pose[2, 3] < 0.03
     assert np.linalg.norm(guarded.raw_wrench[:3]) < 20.0
     # Without the guard it is pushed in towards the start pose, deeper and under a larger load.
     assert pushed.pose[2, 3] < touched.pose[2, 3] - 0.005
     assert np.linalg.norm(pressed.raw_wrench[:3]) > np.linalg.norm(guarded.raw_wrench[:3])
+
+
+def test_a_guarded_descent_through_the_air_reaches_the_start_pose(make_backend):
+    above = _setup((0.40, 0.0))
+    above.start_pose[2, 3] = 0.06  # the bed's grains stand at most 2.5 cm above z = 0
+    backend = make_backend("gravel", approach_height_m=0.08, approach_stop_force_n=5.0)
+    assert backend.prepare_scoop(above).pose[2, 3] == pytest.approx(0.06, abs=0.001)
 
 
 @pytest.mark.slow

@@ -7,10 +7,11 @@ from pathlib import Path
 import pytest
 
 from excavate.backends.sim import bed as bed_module
+from excavate.backends.sim import world
 from excavate.backends.sim.bed import _cache_path, pour_bed
 from excavate.backends.sim.world import patch_for_region
 from excavate.config.loader import load_terrain
-from excavate.config.sim import BULLET_WARM_STARTING_FACTOR, SimBackendConfig
+from excavate.config.sim import PYBULLET_WARM_STARTING_FACTOR, SimBackendConfig
 
 
 class _PourConfiguredError(Exception):
@@ -29,7 +30,7 @@ def test_a_bed_is_poured_at_bullets_warm_starting_whatever_the_scoops_setting(mo
     patch = patch_for_region((0.40, 0.50, -0.05, 0.05), config, 0.0, 0.1)
     with pytest.raises(_PourConfiguredError):
         pour_bed(load_terrain("gravel"), 0, patch, config)
-    assert seen == [BULLET_WARM_STARTING_FACTOR]
+    assert seen == [PYBULLET_WARM_STARTING_FACTOR]
 
 
 def test_the_bed_cache_is_shared_across_warm_starting_but_not_across_iterations(tmp_path: Path):
@@ -48,3 +49,17 @@ def test_warm_starting_is_a_share_of_the_last_impulse():
     for bad in (0.0, 1.2):
         with pytest.raises(ValueError, match="warm_starting_factor"):
             SimBackendConfig(warm_starting_factor=bad)
+
+
+@pytest.mark.parametrize(
+    ("preset", "factor", "expected"),
+    [("tuned", 1.0, 1.0), ("tuned", 0.5, 0.5), ("pybullet_defaults", 1.0, 0.1)],
+)
+def test_the_engine_sets_the_scoops_warm_starting(monkeypatch, preset, factor, expected):
+    sent: dict[str, object] = {}
+    monkeypatch.setattr(world.p, "setGravity", lambda *args, **kwargs: None)
+    monkeypatch.setattr(world.p, "setPhysicsEngineParameter", lambda **kwargs: sent.update(kwargs))
+    config = SimBackendConfig(engine_preset=preset, warm_starting_factor=factor)
+    world.configure_engine(config, client=0)
+    assert sent["warmStartingFactor"] == expected
+    assert sent["fixedTimeStep"] == config.physics_step_s

@@ -180,9 +180,19 @@ def test_in_gravel_a_harder_creep_push_goes_in_farther(make_backend):
 
 def test_the_engine_options_set_the_backends_fields_and_leave_the_rest_at_its_defaults():
     given = backend_settings(
-        _parser().parse_args(["gravel", "--friction-erp", "1.0", "--solver-iterations", "50"])
+        _parser().parse_args(
+            [
+                "gravel",
+                "--friction-erp",
+                "1.0",
+                "--solver-iterations",
+                "50",
+                "--warm-starting-factor",
+                "0.95",
+            ]
+        )
     )
-    assert given == {"friction_erp": 1.0, "solver_iterations": 50}
+    assert given == {"friction_erp": 1.0, "solver_iterations": 50, "warm_starting_factor": 0.95}
     assert backend_settings(_parser().parse_args(["gravel"])) == {}
     off = backend_settings(
         _parser().parse_args(
@@ -191,7 +201,11 @@ def test_the_engine_options_set_the_backends_fields_and_leave_the_rest_at_its_de
     )
     assert off == {"friction_anchors": False, "scoop_wall_front_height_m": 0.0}
     config = SimBackendConfig(**given)
-    assert (config.friction_erp, config.solver_iterations) == (1.0, 50)
+    assert (config.friction_erp, config.solver_iterations, config.warm_starting_factor) == (
+        1.0,
+        50,
+        0.95,
+    )
     with pytest.raises(ValidationError, match="friction_erp"):
         SimBackendConfig(
             **backend_settings(_parser().parse_args(["gravel", "--friction-erp", "1.5"]))

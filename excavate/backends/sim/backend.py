@@ -372,7 +372,8 @@ class SimBackend(Backend):
             )
             loaded_periods = loaded_periods + 1 if loaded else 0
             if loaded_periods >= CONTACT_PERIODS:
-                break
+                self._hold_here()  # not the last target, a period further into the contact
+                return
         self._hold_at(self._q_cmd)
 
     def prepare_scoop(self, setup: ScoopSetup) -> Observation:

@@ -40,7 +40,7 @@ from excavate.backends.sim.world import (
     configure_engine,
     inside_obstacles,
 )
-from excavate.config.sim import BULLET_WARM_STARTING_FACTOR, SimBackendConfig
+from excavate.config.sim import PYBULLET_WARM_STARTING_FACTOR, SimBackendConfig
 from excavate.config.terrain import TerrainPreset
 
 BED_FORMAT_VERSION = 4
@@ -379,13 +379,13 @@ def pour_bed(
 
     # Every scene (tuned or PyBullet defaults, either kind of static body) restores the same beds,
     # poured against static rigid walls: the beds whose packing was calibrated (docs/fidelity.md),
-    # and the same grains in every scene of the bench's physics check, at Bullet's own warm starting
+    # and the same grains in every scene of the bench's physics check, at PyBullet's own warm starting
     # (warm_starting_factor is the scoops' setting, and not part of the cache key).
     config = config.model_copy(
         update={
             "engine_preset": "tuned",
             "static_bodies": "rigid",
-            "warm_starting_factor": BULLET_WARM_STARTING_FACTOR,
+            "warm_starting_factor": PYBULLET_WARM_STARTING_FACTOR,
         }
     )
     client = p.connect(p.DIRECT)

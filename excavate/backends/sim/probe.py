@@ -368,7 +368,7 @@ def _parser() -> argparse.ArgumentParser:
         "--warm-starting-factor",
         type=float,
         default=None,
-        help="share of each contact's last impulse the solver starts from (default 0.85)",
+        help="share of each contact's last impulse the solver starts from (default PyBullet's 0.1)",
     )
     parser.add_argument(
         "--scoop-wall-front-height-m",

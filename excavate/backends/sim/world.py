@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 import pybullet as p
 
-from excavate.config.sim import BULLET_WARM_STARTING_FACTOR, SimBackendConfig
+from excavate.config.sim import PYBULLET_WARM_STARTING_FACTOR, SimBackendConfig
 from excavate.config.terrain import RockObstacle, SlopeObstacle, TerrainPreset
 
 BOX_SIZE_M = (0.6, 0.9, 0.2)  # along world x, along world y, height
@@ -108,7 +108,7 @@ PYBULLET_DEFAULT_ENGINE = {
     "numSolverIterations": 50,
     "contactBreakingThreshold": 0.02,
     "deterministicOverlappingPairs": 1,
-    "warmStartingFactor": BULLET_WARM_STARTING_FACTOR,
+    "warmStartingFactor": PYBULLET_WARM_STARTING_FACTOR,
 }
 
 
