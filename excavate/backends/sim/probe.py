@@ -18,7 +18,8 @@ dependence meets the same loads at every scale (docs/fidelity.md, session 12).
 ``--physics-step-s``, ``--solver-iterations``, ``--no-friction-anchors``, ``--friction-erp`` and
 ``--warm-starting-factor`` set the engine, and ``--scoop-wall-front-height-m`` the scoop's taper
 (0: walls from nothing at the lip to the default 4 cm at the heel, the tapered scoop of
-docs/fidelity.md's sessions 14-15). A granular bed's drag should not depend on the speed at these rates (docs/fidelity.md, session 9)::
+docs/fidelity.md's sessions 14-15). A granular bed's drag should not depend on the speed at these
+rates (docs/fidelity.md, session 9)::
 
     python -m excavate.backends.sim.probe gravel --trials 0 --pds-only \
         --speed-scale 1 0.25
