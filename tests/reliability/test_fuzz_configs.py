@@ -1,9 +1,10 @@
 """Bad input, exhaustively: 600 generated broken configs all end with exit code 2, a message that
-names the field (or the YAML/encoding problem), and no traceback, each well within a second."""
+names the field (or the YAML/encoding problem), and no traceback. An alias bomb is refused by the
+loader's node budget, not expanded (its message names the budget; no wall-clock bound, which a
+loaded machine would break)."""
 
 import copy
 import os
-import time
 
 import yaml
 from hypothesis import HealthCheck, given, settings
@@ -11,6 +12,7 @@ from hypothesis import strategies as st
 from typer.testing import CliRunner
 
 from excavate.cli import app
+from excavate.config.yaml_lines import MAX_NODES
 
 runner = CliRunner()
 
@@ -165,7 +167,7 @@ def broken(draw):
         for i in range(1, depth + 1):
             text += f"a{i}: &a{i} [" + ", ".join([f"*a{i - 1}"] * 10) + "]\n"
         text += "name: bomb\n"
-        return text, "YAML"
+        return text, f"expands to more than {MAX_NODES} values"
     depth = draw(st.integers(70, 400))
     return "name: deep\nscoop: " + "[" * depth + "]" * depth + "\n", "scoop" if False else "YAML"
 
@@ -184,12 +186,9 @@ def test_every_broken_config_exits_2_naming_the_field(tmp_path_factory, case):
         path.write_text(content, encoding="utf-8")
     else:
         path.write_bytes(content)
-    started = time.perf_counter()
     result = runner.invoke(app, ["validate", str(path)])
-    elapsed = time.perf_counter() - started
     output = result.output
     assert result.exit_code == 2, (output, result.exception)
     assert isinstance(result.exception, SystemExit), repr(result.exception)
     assert "Traceback" not in output
     assert must_name in output, output
-    assert elapsed < 1.0
