@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import csv
+
 import numpy as np
 import pytest
 
-from excavate.backends.sim.contacts import PARTS, scoop_part
+from excavate.backends.sim.contacts import PARTS, scoop_part, write_series
 from excavate.backends.sim.scoop import ScoopGeometry
 from excavate.config.experiment import PStopLimits
 
@@ -49,3 +51,19 @@ def test_a_press_on_a_plate_loads_the_underside_and_the_parts_sum_to_the_wrist_r
     assert underneath[2] > 0.95 * total[2] > 0
     for part in ("bottom_inside", "side", "back", "handle"):
         assert np.linalg.norm(loads[part]) < 0.05 * np.linalg.norm(total)
+
+
+def test_the_series_holds_each_periods_wrist_and_part_loads(tmp_path):
+    parts = {part: np.array([k, -k, 2 * k], dtype=float) for k, part in enumerate(PARTS)}
+    samples = [
+        (0.002, False, np.array([1.0, 2.0, 3.0]), parts, np.zeros(3)),
+        (0.004, True, np.array([4.0, 5.0, 6.0]), parts, np.zeros(3)),
+    ]
+    path = tmp_path / "loads.csv"
+    write_series(path, samples)
+    rows = list(csv.DictReader(path.open()))
+    assert [row["t_s"] for row in rows] == ["0.002", "0.004"]
+    assert [row["pstop"] for row in rows] == ["0", "1"]
+    assert float(rows[1]["wrist_z_n"]) == 6.0
+    assert float(rows[0]["back_y_n"]) == -PARTS.index("back")
+    assert len(rows[0]) == 2 + 3 * (1 + len(PARTS))

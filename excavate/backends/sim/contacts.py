@@ -14,11 +14,16 @@ next beside the sensor's band-limited reading::
     python -m excavate.backends.sim.contacts configs/gravel_ablation.yaml --condition 3 --trial 0
     python -m excavate.backends.sim.contacts configs/paper_ablation.yaml --condition 7 --trial 9 \
         --set seed=100 --set backend.pstop_load_time_constant_s=0
+
+``--series loads.csv`` also writes the loads period by period (``write_series``), to follow a part's
+load through the primitives' cycles (docs/fidelity.md, session 18).
 """
 
 from __future__ import annotations
 
 import argparse
+import csv
+from pathlib import Path
 
 import numpy as np
 import pybullet as p
@@ -86,6 +91,12 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--condition", type=int, default=0, help="condition index")
     parser.add_argument("--trial", type=int, default=0)
     parser.add_argument(
+        "--series",
+        type=Path,
+        default=None,
+        help="also write the scoop's loads per part, period by period, to this CSV",
+    )
+    parser.add_argument(
         "--set",
         dest="sets",
         action="append",
@@ -147,6 +158,8 @@ def main(argv: list[str] | None = None) -> None:
     stops = [i for i, s in enumerate(scoop) if s[1]]
     if stops:  # what follows a P-stop is the hold and the withdrawal, not the scoop
         scoop = scoop[: stops[0] + 1]
+    if args.series is not None:
+        write_series(args.series, scoop)
     total = np.array([np.linalg.norm(sum(s[3].values())) for s in scoop])
     at = stops[0] if stops else int(np.argmax(total))
     window = scoop[max(at - 9, 0) : at + 1]
@@ -165,6 +178,23 @@ def main(argv: list[str] | None = None) -> None:
         print(f"  {part:14s} {magnitude:.1f}")
     if len(late) > 20:
         _print_period_to_period(late)
+
+
+def write_series(path: Path, samples: list) -> None:
+    """Write a scoop's loads period by period: the wrist's force and each part's normal force.
+
+    Args:
+        path: the CSV to write (columns ``t_s``, ``wrist_{x,y,z}_n`` and ``<part>_{x,y,z}_n``,
+            world frame).
+        samples: ``(t_s, pstop, wrist force, {part: normal force}, sensed force)`` per period.
+    """
+    header = ["t_s", "pstop"] + [f"{name}_{axis}_n" for name in ("wrist", *PARTS) for axis in "xyz"]
+    with path.open("w", newline="") as out:
+        writer = csv.writer(out)
+        writer.writerow(header)
+        for t_s, pstop, wrist, parts, _ in samples:
+            values = np.concatenate([wrist, *(parts[part] for part in PARTS)])
+            writer.writerow([f"{t_s:.3f}", int(pstop), *(f"{v:.3f}" for v in values)])
 
 
 def _print_period_to_period(samples: list) -> None:
