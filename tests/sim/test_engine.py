@@ -18,7 +18,7 @@ class _PourConfiguredError(Exception):
     """Raised by the stand-in ``configure_engine`` once it has seen the pour's settings."""
 
 
-def test_a_bed_is_poured_at_bullets_warm_starting_whatever_the_scoops_setting(monkeypatch):
+def test_a_bed_is_poured_at_pybullets_warm_starting_whatever_the_scoops_setting(monkeypatch):
     seen: list[float] = []
 
     def configure(config: SimBackendConfig, client: int) -> None:
