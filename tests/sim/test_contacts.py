@@ -7,7 +7,14 @@ import csv
 import numpy as np
 import pytest
 
-from excavate.backends.sim.contacts import PARTS, scoop_part, write_series
+from excavate.backends.sim.contacts import (
+    PARTS,
+    GrainContact,
+    edge_load_per_grain,
+    scoop_part,
+    write_grains,
+    write_series,
+)
 from excavate.backends.sim.scoop import ScoopGeometry
 from excavate.config.experiment import PStopLimits
 
@@ -51,6 +58,40 @@ def test_a_press_on_a_plate_loads_the_underside_and_the_parts_sum_to_the_wrist_r
     assert underneath[2] > 0.95 * total[2] > 0
     for part in ("bottom_inside", "side", "back", "handle"):
         assert np.linalg.norm(loads[part]) < 0.05 * np.linalg.norm(total)
+
+
+def test_each_contact_on_the_plate_is_listed_with_what_its_body_rests_on(make_backend):
+    """The plate is a body of its own, not a grain, resting on nothing: every contact on the
+    scoop is the plate's, their normal forces add up to the wrist's vertical load, and the plate
+    has no other contacts and does not move."""
+    backend = make_backend(
+        "pebbles", PStopLimits(force_n=1000, torque_nm=200), servo_lookahead_s=None
+    )
+    press_on_a_rigid_plate(backend, 0.0002, periods=1000)
+    contacts = backend.grain_contacts()
+    assert contacts
+    (plate,) = {c.grain for c in contacts}
+    assert plate not in backend.grain_sizes_m()
+    assert sum(c.normal_n for c in contacts) == pytest.approx(backend.raw_wrench[2], rel=0.05)
+    assert {c.part for c in contacts} <= {"edge", "bottom_under"}
+    assert all(c.support_count == 0 and c.support_n == 0.0 and not c.on_box for c in contacts)
+    assert all(c.speed_m_s == 0.0 for c in contacts)
+
+
+def test_the_edge_load_is_summed_per_grain_and_written_per_contact(tmp_path):
+    def contact(grain: int, part: str, normal_n: float) -> GrainContact:
+        return GrainContact(grain, part, (0.0, 0.01, 0.0), normal_n, 5.0, 3, grain == 2, 0.002)
+
+    contacts = [contact(1, "edge", 10.0), contact(1, "edge", 5.0), contact(2, "side", 7.0)]
+    contacts.append(contact(2, "edge", 1.0))
+    assert edge_load_per_grain(contacts) == {1: 15.0, 2: 1.0}
+    path = tmp_path / "grains.csv"
+    write_grains(path, [0.5, 0.502], [contacts, contacts[:1]], {1: 0.05})
+    rows = list(csv.DictReader(path.open()))
+    assert len(rows) == 5
+    assert (rows[0]["t_s"], rows[0]["grain"], rows[0]["size_mm"]) == ("0.500", "1", "50.0")
+    assert (rows[2]["part"], rows[2]["on_box"], rows[2]["size_mm"]) == ("side", "1", "0.0")
+    assert (rows[4]["t_s"], rows[4]["y_mm"], rows[4]["speed_mm_s"]) == ("0.502", "10.0", "2.0")
 
 
 def test_the_series_holds_each_periods_wrist_and_part_loads(tmp_path):

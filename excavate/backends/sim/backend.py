@@ -492,6 +492,22 @@ class SimBackend(Backend):
 
         return loads_by_part(self._cid, self._arm, SCOOP_LINK, self._obs.pose, self.geometry)
 
+    def grain_contacts(self) -> list:
+        """Every contact on the scoop now, each with what its grain rests on (``contacts.py``'s
+        :class:`GrainContact`)."""
+        from excavate.backends.sim.contacts import grain_contacts
+
+        return grain_contacts(
+            self._cid, self._arm, SCOOP_LINK, self._obs.pose, self.geometry, set(self._grains)
+        )
+
+    def grain_sizes_m(self) -> dict[int, float]:
+        """Body id -> largest extent (m) of every grain in the current scoop's bed."""
+        if self._bed is None:
+            return {}
+        sizes = [self._bed.shapes[k].max_dimension_m for k in self._bed.shape_index]
+        return dict(zip(self._grains, sizes, strict=True))
+
     def read(self) -> Observation:
         """The latest observation (simulated time, FK tip pose, wrench, P-stop flag)."""
         return self._obs

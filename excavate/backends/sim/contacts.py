@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -33,6 +34,10 @@ from excavate.backends.sim.scoop import ScoopGeometry
 PARTS = ("edge", "bottom_under", "bottom_inside", "side", "back", "handle")
 #: Contacts this close behind the tip (and within a centimetre of the bottom plate) are the edge's.
 EDGE_DEPTH_M = 0.008
+#: ``--grains`` logs the 0.1 s before the P-stop (or the peak): 50 control periods.
+GRAIN_WINDOW_PERIODS = 50
+#: ``--grains`` prints this many of the grains that carry the edge.
+EDGE_GRAINS_SHOWN = 5
 
 
 def scoop_part(local: np.ndarray, geometry: ScoopGeometry) -> str:
@@ -84,6 +89,83 @@ def loads_by_part(
     return loads
 
 
+@dataclass(frozen=True)
+class GrainContact:
+    """One grain's push on the scoop in one period, and what the grain itself rests on.
+
+    Attributes:
+        grain: the grain's body id.
+        part: the part of the scoop it touches (:data:`PARTS`).
+        local_m: the contact point in the scoop (tip) frame (m).
+        normal_n: the contact's normal force (N).
+        support_n: the summed normal force of the grain's other contacts (other grains, the box,
+            obstacles; N): what the grain is held by when it pushes on the scoop.
+        support_count: how many other contacts the grain has.
+        on_box: whether one of them is the box or an obstacle (a body that is not a grain).
+        speed_m_s: the grain's speed (m/s): a stone wedged against the edge stands still.
+    """
+
+    grain: int
+    part: str
+    local_m: tuple[float, float, float]
+    normal_n: float
+    support_n: float
+    support_count: int
+    on_box: bool
+    speed_m_s: float
+
+
+def grain_contacts(
+    client: int,
+    arm: int,
+    link: int,
+    tip_pose: np.ndarray,
+    geometry: ScoopGeometry,
+    grains: set[int],
+) -> list[GrainContact]:
+    """Every contact on the scoop, each with what its grain rests on (contacts between the
+    grain and anything but the arm).
+
+    Args:
+        client: PyBullet physics client id.
+        arm: body id of the arm.
+        link: the scoop's link index.
+        tip_pose: 4x4 world pose of the scoop (tip) frame.
+        geometry: the scoop's dimensions.
+        grains: body ids of the bed's grains (any other body is the box or an obstacle).
+
+    Returns:
+        One :class:`GrainContact` per contact point on the scoop.
+    """
+    R, tip = tip_pose[:3, :3], tip_pose[:3, 3]
+    contacts = []
+    support: dict[int, tuple[float, int, bool, float]] = {}
+    for contact in p.getContactPoints(bodyA=arm, linkIndexA=link, physicsClientId=client):
+        grain = contact[2]
+        if grain not in support:
+            others = [
+                c for c in p.getContactPoints(bodyA=grain, physicsClientId=client) if c[2] != arm
+            ]
+            on_box = any(c[2] not in grains for c in others)
+            speed = float(np.linalg.norm(p.getBaseVelocity(grain, physicsClientId=client)[0]))
+            support[grain] = (sum(c[9] for c in others), len(others), on_box, speed)
+        local = R.T @ (np.asarray(contact[5]) - tip)
+        support_n, count, on_box, speed = support[grain]
+        contacts.append(
+            GrainContact(
+                grain,
+                scoop_part(local, geometry),
+                (float(local[0]), float(local[1]), float(local[2])),
+                float(contact[9]),
+                float(support_n),
+                count,
+                on_box,
+                speed,
+            )
+        )
+    return contacts
+
+
 def main(argv: list[str] | None = None) -> None:
     """Replay one scoop of a config and print where its load sat."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -95,6 +177,20 @@ def main(argv: list[str] | None = None) -> None:
         type=Path,
         default=None,
         help="also write the scoop's loads per part, period by period, to this CSV",
+    )
+    parser.add_argument(
+        "--grains",
+        type=Path,
+        default=None,
+        help="also write every grain contact on the scoop in the 0.1 s before its P-stop (or "
+        "peak load, or --at-s) to this CSV, and print the grains that carry the edge then",
+    )
+    parser.add_argument(
+        "--at-s",
+        type=float,
+        default=None,
+        help="with --grains: the 0.1 s before this scoop time instead (to compare a scoop that "
+        "stopped with the same scoop under another setting at the same moment)",
     )
     parser.add_argument(
         "--set",
@@ -130,12 +226,15 @@ def main(argv: list[str] | None = None) -> None:
     if not isinstance(backend, SimBackend):
         raise SystemExit("the config's backend is not the simulator")
     samples: list[tuple[float, bool, np.ndarray, dict[str, np.ndarray], np.ndarray]] = []
+    grain_samples: list[list[GrainContact]] = []
 
     def record(sim: SimBackend) -> None:
         observation = sim.read()
         wrist = sim.raw_wrench[:3]
         sensed = observation.wrench[:3]
         samples.append((observation.t_s, observation.pstop, wrist, sim.loads_by_part(), sensed))
+        if args.grains is not None:
+            grain_samples.append(sim.grain_contacts())
 
     backend.period_hook = record
     backend.connect()
@@ -149,6 +248,7 @@ def main(argv: list[str] | None = None) -> None:
             trajectory.region_xy_m(margin_m=0.0),
         )
         result = run_scoop(backend, condition, trajectory, setup)
+        sizes_m = backend.grain_sizes_m()
     finally:
         backend.disconnect()
     # The scoop's own periods: after the last reset of the clock (prepare_scoop sets t = 0).
@@ -178,6 +278,14 @@ def main(argv: list[str] | None = None) -> None:
         print(f"  {part:14s} {magnitude:.1f}")
     if len(late) > 20:
         _print_period_to_period(late)
+    if args.grains is not None:
+        periods = grain_samples[first:][: len(scoop)]
+        if args.at_s is not None:
+            at = min(int(np.searchsorted([s[0] for s in scoop], args.at_s)), len(scoop) - 1)
+        start = max(at - GRAIN_WINDOW_PERIODS, 0)
+        window_t = [s[0] for s in scoop[start : at + 1]]
+        write_grains(args.grains, window_t, periods[start : at + 1], sizes_m)
+        _print_edge_grains(window_t, periods[start : at + 1], sizes_m)
 
 
 def write_series(path: Path, samples: list) -> None:
@@ -195,6 +303,75 @@ def write_series(path: Path, samples: list) -> None:
         for t_s, pstop, wrist, parts, _ in samples:
             values = np.concatenate([wrist, *(parts[part] for part in PARTS)])
             writer.writerow([f"{t_s:.3f}", int(pstop), *(f"{v:.3f}" for v in values)])
+
+
+def write_grains(
+    path: Path, times_s: list[float], periods: list[list[GrainContact]], sizes_m: dict[int, float]
+) -> None:
+    """Write every grain contact on the scoop, period by period.
+
+    Args:
+        path: the CSV to write (one row per contact: time, grain, its size, the part, the point in
+            the scoop frame, the normal force and what the grain rests on).
+        times_s: each period's time.
+        periods: each period's contacts (:func:`grain_contacts`).
+        sizes_m: grain body id -> its largest extent (m).
+    """
+    with path.open("w", newline="") as out:
+        writer = csv.writer(out)
+        writer.writerow(
+            ["t_s", "grain", "size_mm", "part", "x_mm", "y_mm", "z_mm", "normal_n"]
+            + ["support_n", "support_count", "on_box", "speed_mm_s"]
+        )
+        for t_s, contacts in zip(times_s, periods, strict=True):
+            for c in contacts:
+                writer.writerow(
+                    [f"{t_s:.3f}", c.grain, f"{sizes_m.get(c.grain, 0.0) * 1e3:.1f}", c.part]
+                    + [f"{v * 1e3:.1f}" for v in c.local_m]
+                    + [f"{c.normal_n:.3f}", f"{c.support_n:.3f}", c.support_count, int(c.on_box)]
+                    + [f"{c.speed_m_s * 1e3:.1f}"]
+                )
+
+
+def edge_load_per_grain(contacts: list[GrainContact]) -> dict[int, float]:
+    """The normal force each grain puts on the cutting edge (N), summed over its contact points."""
+    loads: dict[int, float] = {}
+    for c in contacts:
+        if c.part == "edge":
+            loads[c.grain] = loads.get(c.grain, 0.0) + c.normal_n
+    return loads
+
+
+def _print_edge_grains(
+    times_s: list[float], periods: list[list[GrainContact]], sizes_m: dict[int, float]
+) -> None:
+    """The grains that carry the edge at the window's end, and how their load came."""
+    if not periods:
+        return
+    last = periods[-1]
+    edge = edge_load_per_grain(last)
+    total = sum(edge.values())
+    print(f"grains on the cutting edge at t = {times_s[-1]:.3f} s ({total:.1f} N on the edge):")
+    history = [edge_load_per_grain(contacts) for contacts in periods]
+    for grain, load in sorted(edge.items(), key=lambda item: -item[1])[:EDGE_GRAINS_SHOWN]:
+        points = [c for c in last if c.grain == grain and c.part == "edge"]
+        y_mm = np.mean([c.local_m[1] for c in points]) * 1e3
+        z_mm = np.mean([c.local_m[2] for c in points]) * 1e3
+        # How long it has pressed on the edge: periods back to the first without it.
+        touching = 0
+        for loads in reversed(history):
+            if grain not in loads:
+                break
+            touching += 1
+        earlier = [loads.get(grain, 0.0) for loads in history[-min(len(history), 26) :]]
+        c = points[0]
+        print(
+            f"  grain {grain} ({sizes_m.get(grain, 0.0) * 1e3:.0f} mm): {load:.1f} N at y "
+            f"{y_mm:+.0f} mm, z {z_mm:+.0f} mm; 50 ms before {earlier[0]:.1f} N; on the edge "
+            f"{touching * 2} ms or more; held by {c.support_count} contacts, "
+            f"{c.support_n:.1f} N{', one on the box' if c.on_box else ''}; moving at "
+            f"{c.speed_m_s * 1e3:.1f} mm/s"
+        )
 
 
 def _print_period_to_period(samples: list) -> None:
