@@ -95,6 +95,16 @@ class UR5eBackendConfig(BaseModel):
     descend_speed_m_s: Real = Field(
         0.02, gt=0.0, le=1.0, description="Slow moveL speed from the approach pose to the start."
     )
+    approach_stop_force_n: Real | None = Field(
+        None,
+        gt=0.0,
+        le=60.0,
+        description="If set, the descent onto the start pose stops where the tool's load has "
+        "reached this for 3 readings in a row (a guarded move, as the simulator's option of the "
+        "same name): a stone standing at the start point is touched, not pressed into, and the "
+        "scoop starts from there. null (the default): moveL onto the start pose whatever stands "
+        "there (the software P-stop still watches the descent).",
+    )
     move_acceleration_m_s2: Real = Field(
         0.5, gt=0.0, le=2.0, description="moveL tool acceleration (and stopL deceleration)."
     )

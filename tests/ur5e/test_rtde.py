@@ -169,6 +169,51 @@ def test_withdraw_waits_before_unlocking_then_lifts(tmp_path, host, start_server
         assert not backend.read().pstop and robot.program_running
 
 
+#: A slow descent (the config's default speed) from 3 cm above the start, so stopL halts within
+#: half a millimetre (0.02**2 / (2 * 0.5) m) of where the guard trips.
+SLOW_DESCENT = {"descend_speed_m_s": 0.02, "approach_height_m": 0.03}
+
+
+def _descend_onto_a_stone(tmp_path, host, start_server, **backend):
+    """prepare_scoop with a stiff stone standing 1 cm above the start pose (2000 N/m: the start
+    pose is 20 N into it). Returns (the first reading, the stone's top z, the start pose's z)."""
+    setup = _first_setup(tmp_path, host)
+    start_z = float(setup.start_pose[2, 3])
+    stone_z = start_z + 0.01
+    start_server(force_fn=SpringWall(z0=stone_z, stiffness_n_per_m=2000.0))
+    config = rehearsal_config(host, **SLOW_DESCENT, **backend)
+    with UR5eBackend(config, PStopLimits()) as backend:
+        return backend.prepare_scoop(setup), stone_z, start_z
+
+
+def test_the_guarded_descent_stops_on_the_stone(tmp_path, host, start_server):
+    obs, stone_z, start_z = _descend_onto_a_stone(
+        tmp_path, host, start_server, approach_stop_force_n=5.0
+    )
+    tip_z = obs.pose[2, 3]
+    assert stone_z - 0.004 < tip_z < stone_z - 0.0025  # 5 N is 2.5 mm into the stone
+    assert 5.0 <= obs.wrench[2] < 8.0  # touched, not pressed in (the unguarded descent: 20 N)
+
+
+def test_the_descent_presses_into_the_stone_and_the_first_reading_shows_it(
+    tmp_path, host, start_server
+):
+    """Unguarded, the moveL reaches the start pose, 20 N into the stone. The sensor was zeroed
+    in the air above it, so the first reading holds that load (zeroed at the start, it read 0)."""
+    obs, _, start_z = _descend_onto_a_stone(tmp_path, host, start_server)
+    assert obs.pose[2, 3] == pytest.approx(start_z, abs=0.002)
+    assert obs.wrench[2] == pytest.approx(20.0, abs=4.0)
+
+
+def test_the_guarded_descent_through_air_reaches_the_start(tmp_path, host, start_server):
+    start_server()
+    setup = _first_setup(tmp_path, host)
+    config = rehearsal_config(host, **SLOW_DESCENT, approach_stop_force_n=5.0)
+    with UR5eBackend(config, PStopLimits()) as backend:
+        obs = backend.prepare_scoop(setup)
+    np.testing.assert_allclose(obs.pose[:3, 3], setup.start_pose[:3, 3], atol=0.002)
+
+
 def test_config_waits_five_seconds_by_default():
     assert UR5eBackendConfig(host="10.0.0.2").pstop_unlock_wait_s == 5.0
 

@@ -68,6 +68,11 @@ _ARRIVED_M = 0.002
 _ARRIVED_RAD = 0.01
 _MOVE_MARGIN_S = 3.0
 _UNLOCK_RETRY_S = 0.25
+#: A guarded move stops after this many readings in a row at its force (2 ms apart): one noisy
+#: reading does not stop it. The simulator's guarded descent waits as many periods.
+CONTACT_READINGS = 3
+#: The tool counts as at rest below this speed.
+_STILL_M_S = 1e-4
 
 
 class UR5eBackend(Backend):
@@ -155,13 +160,16 @@ class UR5eBackend(Backend):
     # ----------------------------------------------------------------------- one scoop
 
     def prepare_scoop(self, setup: ScoopSetup) -> Observation:
-        """Recover if needed, go up, across to the approach pose, slowly down to the start.
+        """Recover if needed, go up, across to the approach pose, zero the F/T sensor there (in
+        the air), slowly down to the start (stopping on contact if ``approach_stop_force_n`` is
+        set).
 
         Args:
             setup: the scoop's start pose and region.
 
         Returns:
-            The first reading, with the F/T sensor zeroed at the start pose.
+            The first reading. The sensor was zeroed in the air, so it holds whatever load the
+            descent met (the simulator's reading does the same).
 
         Raises:
             SafetyViolationError: the approach or start pose is outside the workspace.
@@ -186,8 +194,11 @@ class UR5eBackend(Backend):
             self._move_linear(lifted, self.config.approach_speed_m_s)
         self._move_linear(approach, self.config.approach_speed_m_s)
         self.volume_meter.begin(setup)
-        self._move_linear(start, self.config.descend_speed_m_s)
         self._call(self._control.zeroFtSensor, "zeroFtSensor")
+        self._over_limit_since = None
+        self._move_linear(
+            start, self.config.descend_speed_m_s, stop_force_n=self.config.approach_stop_force_n
+        )
         self._over_limit_since = None
         obs = self.read()
         self._last_command = obs.pose.copy()
@@ -445,13 +456,21 @@ class UR5eBackend(Backend):
                 raise
             raise ConnectionLostError(f"restarting the control script failed: {exc}") from exc
 
-    def _move_linear(self, target: np.ndarray, speed_m_s: float, watch_loads: bool = True) -> None:
+    def _move_linear(
+        self,
+        target: np.ndarray,
+        speed_m_s: float,
+        watch_loads: bool = True,
+        stop_force_n: float | None = None,
+    ) -> None:
         """moveL to ``target`` asynchronously, polling every 2 ms so Ctrl-C stops it at once.
 
         Args:
             target: 4x4 tip pose (checked against the workspace first).
             speed_m_s: tool speed, at most ``max_tip_speed_m_s``.
             watch_loads: apply the software P-stop during the move.
+            stop_force_n: a guarded move: stop (stopL) and return where the tool's force has
+                read at least this for :data:`CONTACT_READINGS` polls in a row.
 
         Raises:
             SafetyViolationError: the target is outside the workspace or the speed too high.
@@ -469,11 +488,19 @@ class UR5eBackend(Backend):
         self._call(
             self._control.moveL, "moveL", pose_to_xyz_rotvec(target).tolist(), speed_m_s, acc, True
         )
+        touching = 0
         try:
             while True:
                 obs = self._observe(watch_loads)
                 if obs.pstop:
                     raise BackendError("protective stop during a moveL")
+                if stop_force_n is not None:
+                    loaded = float(np.linalg.norm(obs.wrench[:3])) >= stop_force_n
+                    touching = touching + 1 if loaded else 0
+                    if touching >= CONTACT_READINGS:
+                        self._stop_move()
+                        self._wait_until_still(deadline)
+                        return
                 done = self._control.getAsyncOperationProgress() < 0
                 if done and _arrived(obs.pose, target):
                     return
@@ -485,6 +512,21 @@ class UR5eBackend(Backend):
         except BaseException:
             self._stop_move()
             raise
+
+    def _wait_until_still(self, deadline: float) -> None:
+        """After a stopL: wait until the tool is at rest (``actual_TCP_speed``)."""
+        while True:
+            if self._observe(watch_loads=True).pstop:
+                raise BackendError("protective stop during a moveL")
+            try:
+                speed = float(np.linalg.norm(self._receive.getActualTCPSpeed()[:3]))
+            except RuntimeError as exc:
+                raise ConnectionLostError(f"reading the tool speed failed: {exc}") from exc
+            if speed < _STILL_M_S:
+                return
+            if time.monotonic() > deadline:
+                raise BackendError("the arm did not come to rest after stopL")
+            time.sleep(_POLL_S)
 
     def _stop_move(self) -> None:
         try:
