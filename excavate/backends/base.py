@@ -94,8 +94,10 @@ class Backend(ABC):
 
     @abstractmethod
     def prepare_scoop(self, setup: ScoopSetup) -> Observation:
-        """Make the next scoop ready: restore the bed or recover, move to the approach pose,
-        place the tip at ``setup.start_pose``, zero the F/T sensor. Returns the first reading."""
+        """Make the next scoop ready: restore the bed or recover, move to the approach pose
+        (the hardware zeroes its F/T sensor there, in the air), lower the tip onto
+        ``setup.start_pose`` (or, with a guarded descent, until it touches). Returns the first
+        reading."""
 
     @abstractmethod
     def read(self) -> Observation:

@@ -164,11 +164,14 @@ def validate_raw(
             )
         )
 
-    # 3. Terrain presets (after overrides), once per distinct terrain.
     if not expanded and top is not None:
         conditions_for_terrain = top.conditions
     else:
         conditions_for_terrain = conditions
+    if top is not None:
+        problems += _guard_problems(top, conditions_for_terrain, lines, file)
+
+    # 3. Terrain presets (after overrides), once per distinct terrain.
     terrains: dict[str, TerrainPreset] = {}
     cache: dict[str, TerrainPreset | None] = {}
     for c in conditions_for_terrain:
@@ -187,6 +190,27 @@ def validate_raw(
     assert top is not None
     experiment = top.model_copy(update={"conditions": conditions} if expanded else {})
     return LoadedExperiment(experiment=experiment, terrains=terrains, source=source)
+
+
+def _guard_problems(
+    top: Experiment, conditions: list[Condition], lines: dict, file: str
+) -> list[Problem]:
+    """A guarded descent must stop on contact below every condition's protective-stop force."""
+    stop_force_n = getattr(top.backend, "approach_stop_force_n", None)
+    if stop_force_n is None:
+        return []
+    return [
+        Problem(
+            "backend.approach_stop_force_n",
+            f"must be below the limits.force_n of condition {c.name!r} ({c.limits.force_n} N), "
+            f"got {stop_force_n}: the descent would trip the protective stop before it stops on "
+            "contact",
+            lines.get(("backend", "approach_stop_force_n")),
+            file,
+        )
+        for c in conditions
+        if stop_force_n >= c.limits.force_n
+    ]
 
 
 def condition_matches(name: str, patterns: list[str]) -> bool:

@@ -105,6 +105,15 @@ class UR5eBackendConfig(BaseModel):
         "scoop starts from there. null (the default): moveL onto the start pose whatever stands "
         "there (the software P-stop still watches the descent).",
     )
+    approach_stop_max_gap_m: Real = Field(
+        0.03,
+        gt=0.0,
+        le=0.3,
+        description="With approach_stop_force_n: a descent that touches more than this above the "
+        "start pose fails the scoop (the arm at rest there), rather than leaving the controller "
+        "to close the gap under servo control. 3 cm: a 5 cm stone, the largest of the paper's "
+        "gravel and slate, stands up to 2.5 cm above the surface.",
+    )
     move_acceleration_m_s2: Real = Field(
         0.5, gt=0.0, le=2.0, description="moveL tool acceleration (and stopL deceleration)."
     )

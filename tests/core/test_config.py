@@ -85,6 +85,21 @@ def test_out_of_range_value_names_the_condition_field_and_line(tmp_path):
     ]
 
 
+def test_a_guarded_descent_at_or_above_a_conditions_pstop_force_is_refused(tmp_path):
+    text = (
+        "name: x\nbackend: {type: sim, approach_stop_force_n: 30}\nconditions:\n  - name: a\n"
+        "  - name: light\n    limits: {force_n: 30}\n"
+    )
+    assert problems_of(tmp_path, text) == [
+        "backend.approach_stop_force_n: must be below the limits.force_n of condition 'light' "
+        "(30.0 N), got 30.0: the descent would trip the protective stop before it stops on "
+        "contact (line 2)"
+    ]
+    load_experiment(
+        write(tmp_path, text.replace("limits: {force_n: 30}", "limits: {force_n: 31}")), []
+    )
+
+
 def test_negative_depth(tmp_path):
     assert problems_of(tmp_path, "name: x\nscoop:\n  depth_m: -0.05\n") == [
         "scoop.depth_m: must be > 0.0, got -0.05 (line 3)"

@@ -14,7 +14,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from excavate.backends.base import ConnectionLostError, SafetyViolationError, ScoopSetup
+from excavate.backends.base import (
+    BackendError,
+    ConnectionLostError,
+    SafetyViolationError,
+    ScoopSetup,
+)
 from excavate.backends.ur5e.backend import UR5eBackend
 from excavate.backends.virtual_ur5e import SpringWall
 from excavate.config.experiment import PStopLimits
@@ -172,23 +177,39 @@ def test_withdraw_waits_before_unlocking_then_lifts(tmp_path, host, start_server
 #: A slow descent (the config's default speed) from 3 cm above the start, so stopL halts within
 #: half a millimetre (0.02**2 / (2 * 0.5) m) of where the guard trips.
 SLOW_DESCENT = {"descend_speed_m_s": 0.02, "approach_height_m": 0.03}
+STOP_L = 33
+#: The sensor reads 7 N too little in fz until it is zeroed (a payload error, say).
+SENSOR_BIAS_N = -7.0
 
 
-def _descend_onto_a_stone(tmp_path, host, start_server, **backend):
+def _descend_onto_a_stone(tmp_path, host, start_server, check=None, **backend):
     """prepare_scoop with a stiff stone standing 1 cm above the start pose (2000 N/m: the start
-    pose is 20 N into it). Returns (the first reading, the stone's top z, the start pose's z)."""
+    pose is 20 N into it), the sensor biased until zeroed. ``check(backend, robot)`` runs before
+    disconnecting. Returns (the first reading, the stone's top z, the start pose's z)."""
     setup = _first_setup(tmp_path, host)
     start_z = float(setup.start_pose[2, 3])
     stone_z = start_z + 0.01
-    start_server(force_fn=SpringWall(z0=stone_z, stiffness_n_per_m=2000.0))
+    wall = SpringWall(z0=stone_z, stiffness_n_per_m=2000.0, sensor_bias_fz_n=SENSOR_BIAS_N)
+    robot = start_server(force_fn=wall)
     config = rehearsal_config(host, **SLOW_DESCENT, **backend)
     with UR5eBackend(config, PStopLimits()) as backend:
-        return backend.prepare_scoop(setup), stone_z, start_z
+        obs = backend.prepare_scoop(setup)
+        if check is not None:
+            check(backend, robot)
+    return obs, stone_z, start_z
 
 
-def test_the_guarded_descent_stops_on_the_stone(tmp_path, host, start_server):
-    obs, stone_z, start_z = _descend_onto_a_stone(
-        tmp_path, host, start_server, approach_stop_force_n=5.0
+def test_the_guarded_descent_stops_on_the_stone_and_stays_there(tmp_path, host, start_server):
+    def stays(backend, robot):
+        z = robot.tcp_pose[2]
+        time.sleep(0.3)  # a moveL left running would go on into the stone
+        assert robot.tcp_pose[2] == pytest.approx(z, abs=1e-4)
+        assert STOP_L in robot.received_commands
+        backend.command(backend.read().pose)  # the servo stream starts from the touched pose
+        assert wait_for(lambda: robot.received_commands.count(SERVO_L) == 1, timeout=5.0)
+
+    obs, stone_z, _ = _descend_onto_a_stone(
+        tmp_path, host, start_server, check=stays, approach_stop_force_n=5.0
     )
     tip_z = obs.pose[2, 3]
     assert stone_z - 0.004 < tip_z < stone_z - 0.0025  # 5 N is 2.5 mm into the stone
@@ -199,10 +220,28 @@ def test_the_descent_presses_into_the_stone_and_the_first_reading_shows_it(
     tmp_path, host, start_server
 ):
     """Unguarded, the moveL reaches the start pose, 20 N into the stone. The sensor was zeroed
-    in the air above it, so the first reading holds that load (zeroed at the start, it read 0)."""
+    in the air above it, so the first reading holds that load and not the bias (zeroed at the
+    start it would read 0; never zeroed, 13 N)."""
     obs, _, start_z = _descend_onto_a_stone(tmp_path, host, start_server)
     assert obs.pose[2, 3] == pytest.approx(start_z, abs=0.002)
-    assert obs.wrench[2] == pytest.approx(20.0, abs=4.0)
+    assert obs.wrench[2] == pytest.approx(20.0, abs=2.0)
+
+
+def test_a_guarded_descent_that_touches_too_high_fails_the_scoop_at_rest(
+    tmp_path, host, start_server
+):
+    def never(backend, robot):
+        raise AssertionError("prepare_scoop returned")
+
+    with pytest.raises(BackendError, match="touched 7.* above the start pose"):
+        _descend_onto_a_stone(
+            tmp_path,
+            host,
+            start_server,
+            check=never,
+            approach_stop_force_n=5.0,
+            approach_stop_max_gap_m=0.005,
+        )
 
 
 def test_the_guarded_descent_through_air_reaches_the_start(tmp_path, host, start_server):

@@ -71,7 +71,8 @@ _UNLOCK_RETRY_S = 0.25
 #: A guarded move stops after this many readings in a row at its force (2 ms apart): one noisy
 #: reading does not stop it. The simulator's guarded descent waits as many periods.
 CONTACT_READINGS = 3
-#: The tool counts as at rest below this speed.
+#: The tool counts as at rest once its target speed (``target_TCP_speed``, not the noisy actual
+#: one) is below this.
 _STILL_M_S = 1e-4
 
 
@@ -191,7 +192,9 @@ class UR5eBackend(Backend):
         if current[2, 3] < approach[2, 3]:  # up first, never across through the bed
             lifted = current.copy()
             lifted[2, 3] = approach[2, 3]
-            self._move_linear(lifted, self.config.approach_speed_m_s)
+            # Not watched, as in withdraw(): a scoop that failed pressed into a stone may still
+            # read its load here, and straight up is away from it.
+            self._move_linear(lifted, self.config.approach_speed_m_s, watch_loads=False)
         self._move_linear(approach, self.config.approach_speed_m_s)
         self.volume_meter.begin(setup)
         self._call(self._control.zeroFtSensor, "zeroFtSensor")
@@ -199,8 +202,14 @@ class UR5eBackend(Backend):
         self._move_linear(
             start, self.config.descend_speed_m_s, stop_force_n=self.config.approach_stop_force_n
         )
-        self._over_limit_since = None
         obs = self.read()
+        gap_m = float(obs.pose[2, 3] - start[2, 3])
+        if gap_m > self.config.approach_stop_max_gap_m:
+            raise BackendError(
+                f"the guarded descent touched {gap_m * 1e3:.1f} mm above the start pose, more "
+                f"than approach_stop_max_gap_m ({self.config.approach_stop_max_gap_m * 1e3:.0f} "
+                "mm): the scoop is not started"
+            )
         self._last_command = obs.pose.copy()
         self._t_cycle = self._control.initPeriod()
         return obs
@@ -469,13 +478,14 @@ class UR5eBackend(Backend):
             target: 4x4 tip pose (checked against the workspace first).
             speed_m_s: tool speed, at most ``max_tip_speed_m_s``.
             watch_loads: apply the software P-stop during the move.
-            stop_force_n: a guarded move: stop (stopL) and return where the tool's force has
-                read at least this for :data:`CONTACT_READINGS` polls in a row.
+            stop_force_n: a guarded move: stop (stopL) and return, at rest, where the tool's
+                force has read at least this in :data:`CONTACT_READINGS` RTDE samples in a row.
 
         Raises:
             SafetyViolationError: the target is outside the workspace or the speed too high.
-            BackendError: refused, protective-stopped during the move, or not there in time.
-            ConnectionLostError: the link is gone.
+            BackendError: refused, protective-stopped during the move, not there in time, or
+                (guarded) not at rest in time after the stop.
+            ConnectionLostError: the link is gone, or the guarded move's stopL failed.
         """
         check_pose_valid(target)
         check_workspace(target[:3, 3], self.safety)
@@ -488,18 +498,18 @@ class UR5eBackend(Backend):
         self._call(
             self._control.moveL, "moveL", pose_to_xyz_rotvec(target).tolist(), speed_m_s, acc, True
         )
-        touching = 0
+        touching, last_sample_s = 0, None
         try:
             while True:
                 obs = self._observe(watch_loads)
                 if obs.pstop:
                     raise BackendError("protective stop during a moveL")
-                if stop_force_n is not None:
+                if stop_force_n is not None and obs.t_s != last_sample_s:
+                    last_sample_s = obs.t_s  # count RTDE samples, not polls
                     loaded = float(np.linalg.norm(obs.wrench[:3])) >= stop_force_n
                     touching = touching + 1 if loaded else 0
                     if touching >= CONTACT_READINGS:
-                        self._stop_move()
-                        self._wait_until_still(deadline)
+                        self._stop_guarded_move(deadline, watch_loads)
                         return
                 done = self._control.getAsyncOperationProgress() < 0
                 if done and _arrived(obs.pose, target):
@@ -513,14 +523,29 @@ class UR5eBackend(Backend):
             self._stop_move()
             raise
 
-    def _wait_until_still(self, deadline: float) -> None:
-        """After a stopL: wait until the tool is at rest (``actual_TCP_speed``)."""
+    def _stop_guarded_move(self, deadline: float, watch_loads: bool) -> None:
+        """A guarded move has touched: stopL, then wait until the controller's own target speed
+        is zero (the arm at rest where it touched).
+
+        Raises:
+            ConnectionLostError: stopL failed (unlike :meth:`_stop_move`, not just logged: the
+                moveL would carry on into what it touched).
+            BackendError: a protective stop, or not at rest by ``deadline``.
+        """
+        try:
+            self._control.stopL(self.config.move_acceleration_m_s2)
+        except RuntimeError as exc:
+            self._stop_after_failure()
+            raise ConnectionLostError(
+                f"stopL after the guarded move touched failed: {exc}"
+            ) from exc
         while True:
-            if self._observe(watch_loads=True).pstop:
+            if self._observe(watch_loads).pstop:
                 raise BackendError("protective stop during a moveL")
             try:
-                speed = float(np.linalg.norm(self._receive.getActualTCPSpeed()[:3]))
+                speed = float(np.linalg.norm(self._receive.getTargetTCPSpeed()[:3]))
             except RuntimeError as exc:
+                self._stop_after_failure()
                 raise ConnectionLostError(f"reading the tool speed failed: {exc}") from exc
             if speed < _STILL_M_S:
                 return

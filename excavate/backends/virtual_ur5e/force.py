@@ -82,10 +82,13 @@ class SpringWall:
     Attributes:
         z0: height of the wall surface, m.
         stiffness_n_per_m: spring constant, N/m.
+        sensor_bias_fz_n: a constant error of the sensor's fz, N (a payload error, say): in the
+            reading until the sensor is zeroed.
     """
 
     z0: float
     stiffness_n_per_m: float = 5000.0
+    sensor_bias_fz_n: float = 0.0
 
     def __call__(self, tcp_pose: np.ndarray, t: float) -> np.ndarray:
         """Wrench on the tool at ``tcp_pose`` (time is unused: the wall is static).
@@ -95,7 +98,8 @@ class SpringWall:
             t: controller time, s.
 
         Returns:
-            [0, 0, fz, 0, 0, 0] with fz >= 0.
+            [0, 0, fz, 0, 0, 0]: the wall's push (>= 0) plus the sensor's bias.
         """
         depth = max(0.0, self.z0 - float(tcp_pose[2]))
-        return np.array([0.0, 0.0, self.stiffness_n_per_m * depth, 0.0, 0.0, 0.0])
+        fz = self.stiffness_n_per_m * depth + self.sensor_bias_fz_n
+        return np.array([0.0, 0.0, fz, 0.0, 0.0, 0.0])
