@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pybullet as p
@@ -44,6 +45,9 @@ from excavate.backends.sim.world import (
 from excavate.config.experiment import PStopLimits
 from excavate.config.sim import CONTROL_PERIOD_S, SimBackendConfig
 from excavate.config.terrain import TerrainPreset
+
+if TYPE_CHECKING:
+    from excavate.backends.sim.contacts import GrainContact
 
 #: IK seed for the first pose of a scoop: elbow up, wrist over the box, tool pointing down.
 HOME_Q_RAD = (2.9, -1.2, 1.8, -1.5, -1.7, 1.4)
@@ -492,7 +496,7 @@ class SimBackend(Backend):
 
         return loads_by_part(self._cid, self._arm, SCOOP_LINK, self._obs.pose, self.geometry)
 
-    def grain_contacts(self) -> list:
+    def grain_contacts(self) -> list[GrainContact]:
         """Every contact on the scoop now, each with what its grain rests on (``contacts.py``'s
         :class:`GrainContact`)."""
         from excavate.backends.sim.contacts import grain_contacts

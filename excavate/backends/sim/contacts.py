@@ -16,7 +16,10 @@ next beside the sensor's band-limited reading::
         --set seed=100 --set backend.pstop_load_time_constant_s=0
 
 ``--series loads.csv`` also writes the loads period by period (``write_series``), to follow a part's
-load through the primitives' cycles (docs/fidelity.md, session 18).
+load through the primitives' cycles (docs/fidelity.md, session 18). ``--grains grains.csv`` writes
+every contact on the scoop in the 0.1 s before the P-stop (or the peak load, or ``--at-s T``),
+each with what its grain rests on and how fast it moves (``write_grains``), and prints the grains
+that carry the cutting edge then (docs/fidelity.md, session 19).
 """
 
 from __future__ import annotations
@@ -30,6 +33,7 @@ import numpy as np
 import pybullet as p
 
 from excavate.backends.sim.scoop import ScoopGeometry
+from excavate.config.sim import CONTROL_PERIOD_S
 
 PARTS = ("edge", "bottom_under", "bottom_inside", "side", "back", "handle")
 #: Contacts this close behind the tip (and within a centimetre of the bottom plate) are the edge's.
@@ -38,6 +42,8 @@ EDGE_DEPTH_M = 0.008
 GRAIN_WINDOW_PERIODS = 50
 #: ``--grains`` prints this many of the grains that carry the edge.
 EDGE_GRAINS_SHOWN = 5
+#: ... and each one's load this many periods (50 ms) before the window's end.
+EARLIER_PERIODS = 25
 
 
 def scoop_part(local: np.ndarray, geometry: ScoopGeometry) -> str:
@@ -200,6 +206,8 @@ def main(argv: list[str] | None = None) -> None:
         help="override a config value, as excavate run's --set (repeatable)",
     )
     args = parser.parse_args(argv)
+    if args.at_s is not None and args.grains is None:
+        parser.error("--at-s needs --grains")
 
     from excavate.backends import make_backend
     from excavate.backends.base import Backend, ScoopSetup
@@ -280,9 +288,9 @@ def main(argv: list[str] | None = None) -> None:
         _print_period_to_period(late)
     if args.grains is not None:
         periods = grain_samples[first:][: len(scoop)]
-        if args.at_s is not None:
-            at = min(int(np.searchsorted([s[0] for s in scoop], args.at_s)), len(scoop) - 1)
-        start = max(at - GRAIN_WINDOW_PERIODS, 0)
+        if args.at_s is not None:  # the nearest period (the clock is a sum of 2 ms steps)
+            at = int(np.argmin(np.abs(np.array([s[0] for s in scoop]) - args.at_s)))
+        start = max(at - GRAIN_WINDOW_PERIODS + 1, 0)
         window_t = [s[0] for s in scoop[start : at + 1]]
         write_grains(args.grains, window_t, periods[start : at + 1], sizes_m)
         _print_edge_grains(window_t, periods[start : at + 1], sizes_m)
@@ -363,12 +371,15 @@ def _print_edge_grains(
             if grain not in loads:
                 break
             touching += 1
-        earlier = [loads.get(grain, 0.0) for loads in history[-min(len(history), 26) :]]
+        back = min(len(history), EARLIER_PERIODS + 1)
+        earlier_n = history[-back].get(grain, 0.0)
         c = points[0]
+        period_ms = CONTROL_PERIOD_S * 1e3
         print(
             f"  grain {grain} ({sizes_m.get(grain, 0.0) * 1e3:.0f} mm): {load:.1f} N at y "
-            f"{y_mm:+.0f} mm, z {z_mm:+.0f} mm; 50 ms before {earlier[0]:.1f} N; on the edge "
-            f"{touching * 2} ms or more; held by {c.support_count} contacts, "
+            f"{y_mm:+.0f} mm, z {z_mm:+.0f} mm; {(back - 1) * period_ms:.0f} ms before "
+            f"{earlier_n:.1f} N; on the edge {touching * period_ms:.0f} ms"
+            f"{' or more' if touching == len(history) else ''}; held by {c.support_count} contacts, "
             f"{c.support_n:.1f} N{', one on the box' if c.on_box else ''}; moving at "
             f"{c.speed_m_s * 1e3:.1f} mm/s"
         )
