@@ -23,6 +23,7 @@ from excavate.report.reference import (
     compare,
     evaluate_bar,
     load_reference,
+    spearman,
     wilson_interval,
 )
 
@@ -359,6 +360,15 @@ def test_bar_checklist_on_a_constructed_case():
     assert checks[6].detail == "P-stop 15%, completion 84%"
     assert checks[10].detail == "largest deviation 25.0% of the mean 100.0 cm³"
     assert checks[15].detail == "ρ = 0.690"
+
+
+def test_a_rho_of_exactly_the_threshold_meets_it():
+    """Four cells one transposition apart have ρ = 1 - 6 * 2 / (4 * 15) = 0.8 exactly, which
+    scipy returns as 0.7999999999999999: the bar's ρ ≥ 0.8 must still pass."""
+    rho = spearman("P-stop rate", [100.0, 92.0, 42.0, 58.0], [100.0, 66.0, 50.0, 8.0]).rho
+    assert rho == pytest.approx(0.8)
+    checks = evaluate_bar({}, rho_pstop=rho, rho_volume=0.7)
+    assert [c.status for c in checks if c.group == "Rank agreement"] == ["PASS", "PASS"]
 
 
 def test_nothing_scooped_is_not_three_times_nothing():

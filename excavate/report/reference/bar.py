@@ -16,6 +16,9 @@ RAIC_PRIMITIVES = "raic_primitives"
 #: Bar: ρ thresholds (P-stop rate, normalised volume).
 RHO_PSTOP_MIN = 0.8
 RHO_VOLUME_MIN = 0.7
+#: ρ is a ratio of small integer sums; scipy can return 0.8 as 0.7999999999999999, so a ρ this
+#: close below a threshold meets it.
+RHO_ROUNDING = 1e-9
 
 _Key = tuple[str, str]
 
@@ -79,7 +82,8 @@ def evaluate_bar(cells: Mapping[_Key, Values], rho_pstop: float, rho_volume: flo
         if not is_finite(rho):
             checks.append(Check("Rank agreement", claim, None, "ρ undefined"))
         else:
-            checks.append(Check("Rank agreement", claim, rho >= limit, f"ρ = {rho:.3f}"))
+            met = rho >= limit - RHO_ROUNDING
+            checks.append(Check("Rank agreement", claim, met, f"ρ = {rho:.3f}"))
     return checks
 
 
