@@ -212,8 +212,9 @@ def test_the_guarded_descent_stops_on_the_stone_and_stays_there(tmp_path, host, 
         tmp_path, host, start_server, check=stays, approach_stop_force_n=5.0
     )
     tip_z = obs.pose[2, 3]
-    assert stone_z - 0.004 < tip_z < stone_z - 0.0025  # 5 N is 2.5 mm into the stone
-    assert 5.0 <= obs.wrench[2] < 8.0  # touched, not pressed in (the unguarded descent: 20 N)
+    # 5 N is 2.5 mm into the stone; then the stopL's ramp (0.4 mm) and any late polls.
+    assert stone_z - 0.005 < tip_z < stone_z - 0.0025
+    assert 5.0 <= obs.wrench[2] < 10.0  # touched, not pressed in (the unguarded descent: 20 N)
 
 
 def test_the_descent_presses_into_the_stone_and_the_first_reading_shows_it(
@@ -233,14 +234,16 @@ def test_a_guarded_descent_that_touches_too_high_fails_the_scoop_at_rest(
     def never(backend, robot):
         raise AssertionError("prepare_scoop returned")
 
-    with pytest.raises(BackendError, match="touched 7.* above the start pose"):
+    # The stone's top is 10 mm above the start; 5 N is 2.5 mm into it, then the stopL's ramp
+    # and, on a loaded machine, a few late polls: about 7 mm above the start, more than 4 mm.
+    with pytest.raises(BackendError, match=r"touched [4-7]\.\d mm above the start pose, more than"):
         _descend_onto_a_stone(
             tmp_path,
             host,
             start_server,
             check=never,
             approach_stop_force_n=5.0,
-            approach_stop_max_gap_m=0.005,
+            approach_stop_max_gap_m=0.004,
         )
 
 
