@@ -133,11 +133,7 @@ def grain_contacts(
     grain and anything but the arm).
 
     Args:
-        client: PyBullet physics client id.
-        arm: body id of the arm.
-        link: the scoop's link index.
-        tip_pose: 4x4 world pose of the scoop (tip) frame.
-        geometry: the scoop's dimensions.
+        client, arm, link, tip_pose, geometry: as for :func:`loads_by_part`.
         grains: body ids of the bed's grains (any other body is the box or an obstacle).
 
     Returns:
