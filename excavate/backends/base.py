@@ -15,6 +15,12 @@ from typing import Any
 
 import numpy as np
 
+#: A guarded descent (``approach_stop_force_n``, both backends) stops once the tool's force has
+#: read at least its threshold in this many readings in a row, one per control period: a single
+#: reading, noise or the scoop's own inertia as the descent starts (about 27 N in the simulator),
+#: does not stop it.
+GUARD_CONTACT_READINGS = 3
+
 
 class BackendError(RuntimeError):
     """A backend could not do what was asked (lost connection, simulator divergence, ...)."""

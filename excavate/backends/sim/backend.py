@@ -15,7 +15,13 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pybullet as p
 
-from excavate.backends.base import Backend, BackendError, Observation, ScoopSetup
+from excavate.backends.base import (
+    GUARD_CONTACT_READINGS,
+    Backend,
+    BackendError,
+    Observation,
+    ScoopSetup,
+)
 from excavate.backends.sim.activation import GrainActivation
 from excavate.backends.sim.bed import SettledBed, grain_states, load_or_pour_bed, spawn_grains
 from excavate.backends.sim.compliance import JointCompliance
@@ -56,9 +62,6 @@ PARKED_Q_RAD = (0.0, -math.pi / 2, 0.0, -math.pi / 2, 0.0, 0.0)
 ESCAPE_CHECK_PERIODS = 50
 ESCAPE_MARGIN_M = 0.05
 INITIAL_IK_ITERATIONS = 200
-#: A guarded descent's contact must last this many periods: its first period, a step to the
-#: descent's speed, reads about 27 N of the scoop's own inertia.
-CONTACT_PERIODS = 3
 
 
 class SimBackend(Backend):
@@ -357,7 +360,7 @@ class SimBackend(Backend):
             dz_m: the vertical distance (m; negative down).
             speed_m_s: the speed along it.
             stop_force_n: if given, the move ends early, held where it is, once the tool force
-                (the wrench of the instant) has been at least this for ``CONTACT_PERIODS``
+                (the wrench of the instant) has been at least this for ``GUARD_CONTACT_READINGS``
                 periods in a row.
         """
         if self._compliance is None:
@@ -375,7 +378,7 @@ class SimBackend(Backend):
                 stop_force_n is not None and np.linalg.norm(self.raw_wrench[:3]) >= stop_force_n
             )
             loaded_periods = loaded_periods + 1 if loaded else 0
-            if loaded_periods >= CONTACT_PERIODS:
+            if loaded_periods >= GUARD_CONTACT_READINGS:
                 self._hold_here()  # not the last target, a period further into the contact
                 return
         self._hold_at(self._q_cmd)

@@ -31,6 +31,7 @@ import rtde_control
 import rtde_receive
 
 from excavate.backends.base import (
+    GUARD_CONTACT_READINGS,
     Backend,
     BackendError,
     ConnectionLostError,
@@ -68,9 +69,6 @@ _ARRIVED_M = 0.002
 _ARRIVED_RAD = 0.01
 _MOVE_MARGIN_S = 3.0
 _UNLOCK_RETRY_S = 0.25
-#: A guarded move stops after this many readings in a row at its force (2 ms apart): one noisy
-#: reading does not stop it. The simulator's guarded descent waits as many periods.
-CONTACT_READINGS = 3
 #: The tool counts as at rest once its target speed (``target_TCP_speed``, not the noisy actual
 #: one) is below this.
 _STILL_M_S = 1e-4
@@ -479,7 +477,8 @@ class UR5eBackend(Backend):
             speed_m_s: tool speed, at most ``max_tip_speed_m_s``.
             watch_loads: apply the software P-stop during the move.
             stop_force_n: a guarded move: stop (stopL) and return, at rest, where the tool's
-                force has read at least this in :data:`CONTACT_READINGS` RTDE samples in a row.
+                force has read at least this in ``GUARD_CONTACT_READINGS`` RTDE samples in a
+                row (``base.py``).
 
         Raises:
             SafetyViolationError: the target is outside the workspace or the speed too high.
@@ -508,7 +507,7 @@ class UR5eBackend(Backend):
                     last_sample_s = obs.t_s  # count RTDE samples, not polls
                     loaded = float(np.linalg.norm(obs.wrench[:3])) >= stop_force_n
                     touching = touching + 1 if loaded else 0
-                    if touching >= CONTACT_READINGS:
+                    if touching >= GUARD_CONTACT_READINGS:
                         self._stop_guarded_move(deadline, watch_loads)
                         return
                 done = self._control.getAsyncOperationProgress() < 0
