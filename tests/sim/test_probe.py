@@ -23,7 +23,6 @@ from excavate.backends.sim.probe import (
     penetrate_and_hold,
     stiff_push,
 )
-from excavate.backends.sim.safety import ProtectiveStop
 from excavate.config.experiment import (
     PAPER_BEST_PRIMITIVES,
     PrimitivesConfig,
@@ -31,6 +30,7 @@ from excavate.config.experiment import (
     ScoopConfig,
 )
 from excavate.config.sim import SimBackendConfig
+from excavate.protective_stop import ProtectiveStop
 from excavate.trajectory import plan_scoop
 
 SHORT = ScoopConfig(

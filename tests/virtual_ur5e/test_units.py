@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
+import pytest
 
 from excavate.backends.virtual_ur5e.arm import ArmMode, KinematicArm
 from excavate.backends.virtual_ur5e.rtde_protocol import NOT_FOUND, Recipe, variable_type
@@ -59,6 +62,30 @@ def test_safety_unlock_delay():
     assert safety.unlock(now=5.9) == UNLOCK_TOO_EARLY
     assert safety.unlock(now=6.0) == UNLOCK_OK
     assert not safety.protective_stopped and safety.status_bits == 1
+
+
+def test_safety_with_a_lag_lets_a_brief_push_pass_and_trips_on_a_held_one():
+    """With a 0.1 s lag and a 10 ms debounce (2 ms periods) a 40 ms push of 90 N passes, a held
+    one trips once the read load, 90 (1 - exp(-t / 0.1 s)), has been past 60 N for 6 periods."""
+    safety = SafetySystem(60.0, 10.0, 5.0, load_time_constant_s=0.1, debounce_s=0.01)
+    push = np.array([0, 0, 90.0, 0, 0, 0])
+    t = 0.0
+    for _ in range(20):
+        t += 0.002
+        assert not safety.check(push, now=t)
+    for _ in range(500):  # the read load falls back to rest
+        t += 0.002
+        assert not safety.check(np.zeros(6), now=t)
+    start, tripped_at = t, None
+    while tripped_at is None and t < start + 1.0:
+        t += 0.002
+        if safety.check(push, now=t):
+            tripped_at = t - start
+    first_over = math.ceil(0.1 * math.log(3.0) / 0.002) * 0.002  # 90 (1 - e^(-t/tau)) > 60
+    assert tripped_at == pytest.approx(first_over + 5 * 0.002, abs=1e-9)
+    assert safety.reason.startswith("force 6")  # the read load, just past the limit
+    assert safety.unlock(now=t + 5.0) == UNLOCK_OK
+    assert not safety.check(push, now=t + 5.002)  # the debounce starts again after the unlock
 
 
 def test_complete_program_detection():

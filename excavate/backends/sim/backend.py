@@ -31,7 +31,6 @@ from excavate.backends.sim.kinematics import (
     forward,
     solve_ik,
 )
-from excavate.backends.sim.safety import ProtectiveStop
 from excavate.backends.sim.scoop import ScoopGeometry, flange_to_tip
 from excavate.backends.sim.sensing import WrenchSensor, tool_wrench
 from excavate.backends.sim.servo import ServoResponse
@@ -51,6 +50,7 @@ from excavate.backends.sim.world import (
 from excavate.config.experiment import PStopLimits
 from excavate.config.sim import CONTROL_PERIOD_S, SimBackendConfig
 from excavate.config.terrain import TerrainPreset
+from excavate.protective_stop import ProtectiveStop
 
 if TYPE_CHECKING:
     from excavate.backends.sim.contacts import GrainContact

@@ -8,8 +8,8 @@ directions in its internal manifold's orientation, whose sign the caller cannot 
 
 A diagnostic, not part of a run: it replays one scoop of a config and prints the parts' loads at
 the scoop's peak load (or at its P-stop) and on average, and how the wrist's reading of the
-instant (what the protective stop's estimate follows, ``safety.py``) varies from one period to the
-next beside the sensor's band-limited reading::
+instant (what the protective stop's estimate follows, ``protective_stop.py``) varies from one
+period to the next beside the sensor's band-limited reading::
 
     python -m excavate.backends.sim.contacts configs/gravel_ablation.yaml --condition 3 --trial 0
     python -m excavate.backends.sim.contacts configs/paper_ablation.yaml --condition 7 --trial 9 \

@@ -71,11 +71,11 @@ from excavate.config.experiment import (
 from excavate.config.loader import load_terrain
 from excavate.config.sim import CONTROL_PERIOD_S, SimBackendConfig
 from excavate.geometry import rot_z
+from excavate.protective_stop import ProtectiveStop
 from excavate.trajectory import PHASES, Trajectory, plan_scoop
 from excavate.trajectory.primitives import oscillation_rad
 
 from .backend import SimBackend
-from .safety import ProtectiveStop
 
 #: Width of the penetration's depth bins (m): a centimetre, under the smallest gravel grain.
 DEPTH_BIN_M = 0.01

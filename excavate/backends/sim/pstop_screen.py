@@ -1,10 +1,10 @@
 """Which protective stops a slower load estimate would have let pass: one scoop, several estimates.
 
-The emulated stop (``safety.py``) reads the tool's wrench through a first-order lag,
-``pstop_load_time_constant_s`` (0.02 s, the gears' lag; not measured on a UR5e), and trips once the
-estimate has been beyond a limit for longer than the debounce. The e-Series manuals give the force
-limit no detection time; the CB3 UR5's gives a worst case of 250 ms, which time constants up to
-about 0.19 s meet if it is read as a step from rest to the 60 N limit plus its 25 N tolerance
+The emulated stop (``excavate/protective_stop.py``) reads the tool's wrench through a first-order
+lag, ``pstop_load_time_constant_s`` (0.02 s, the gears' lag; not measured on a UR5e), and trips
+once the estimate has been beyond a limit for longer than the debounce. The e-Series manuals give
+the force limit no detection time; the CB3 UR5's gives a worst case of 250 ms, which time constants
+up to about 0.19 s meet if it is read as a step from rest to the 60 N limit plus its 25 N tolerance
 (docs/simulator.md, "Protective stop"). So the real stop's time constant is not known, and a brief
 load spike can stop a simulated scoop where a slower estimate would let it pass.
 
@@ -35,11 +35,11 @@ import numpy as np
 
 from excavate.config.experiment import PStopLimits
 from excavate.config.sim import CONTROL_PERIOD_S
+from excavate.protective_stop import ProtectiveStop
 from excavate.trajectory import PHASES
 
 from .contacts import replay_parser
 from .probe import NO_PSTOP
-from .safety import ProtectiveStop
 
 if TYPE_CHECKING:
     from excavate.backends.base import ScoopSetup

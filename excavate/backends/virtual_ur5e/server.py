@@ -51,6 +51,9 @@ class VirtualUR5e:
         unlock_delay_s: how long after a protective stop ``unlock protective stop`` is refused.
         force_limit_n: force magnitude that triggers a protective stop, N.
         torque_limit_nm: torque magnitude that triggers a protective stop, Nm.
+        pstop_load_time_constant_s: the lag through which the stop reads the wrench, s (0, the
+            default: the wrench of the instant).
+        pstop_debounce_s: how long the read load must stay beyond a limit before the stop, s.
         initial_pose: start TCP pose [x, y, z, rx, ry, rz] (m, rotation vector).
         max_tcp_speed: TCP linear speed cap for every motion, m/s.
         max_tcp_rot_speed: TCP angular speed cap for every motion, rad/s.
@@ -71,6 +74,8 @@ class VirtualUR5e:
         unlock_delay_s: float = 5.0,
         force_limit_n: float = 60.0,
         torque_limit_nm: float = 10.0,
+        pstop_load_time_constant_s: float = 0.0,
+        pstop_debounce_s: float = 0.0,
         initial_pose: Sequence[float] = DEFAULT_TCP_POSE,
         max_tcp_speed: float = 1.0,
         max_tcp_rot_speed: float = 3.0,
@@ -86,7 +91,14 @@ class VirtualUR5e:
         self.controller = Controller(
             KinematicArm(initial_pose, max_tcp_speed, max_tcp_rot_speed),
             ForceModel(force_fn, force_noise_n, torque_noise_nm, seed),
-            SafetySystem(force_limit_n, torque_limit_nm, unlock_delay_s),
+            SafetySystem(
+                force_limit_n,
+                torque_limit_nm,
+                unlock_delay_s,
+                pstop_load_time_constant_s,
+                pstop_debounce_s,
+                period_s,
+            ),
             period_s,
         )
         self._version = controller_version

@@ -7,8 +7,14 @@ import math
 import numpy as np
 import pytest
 
-from excavate.backends.sim.safety import ProtectiveStop
 from excavate.config.experiment import PStopLimits
+from excavate.protective_stop import (
+    ProtectiveStop,
+    debounce_periods,
+    load_estimates,
+    over_limit,
+)
+from excavate.protective_stop import first_trip as batch_first_trip
 
 PERIOD_S = 0.002
 LIMITS = PStopLimits(force_n=60.0, torque_nm=10.0)
@@ -86,3 +92,34 @@ def test_negative_times_are_refused():
         ProtectiveStop(LIMITS, -0.01, 0.01, PERIOD_S)
     with pytest.raises(ValueError):
         ProtectiveStop(LIMITS, 0.02, 0.01, 0.0)
+
+
+@pytest.mark.parametrize("tau_s", [0.0, 0.02, 0.15])
+def test_the_whole_series_form_gives_the_step_form_estimate_and_trip(tau_s):
+    """The recorded-series functions (used to fit a real arm's stops) are the same stop."""
+    rng = np.random.default_rng(3)
+    # a load that wanders about 45 N, with two pulses past the limit (20 ms and 200 ms)
+    loads = np.zeros((600, 6))
+    loads[:, 0] = 45.0 + rng.normal(0.0, 6.0, 600)
+    loads[:, 5] = rng.normal(0.0, 1.0, 600)
+    loads[150:160, 0] += 40.0
+    loads[400:500, 0] += 40.0
+    stop = ProtectiveStop(LIMITS, tau_s, 0.01, PERIOD_S)
+    stepwise = []
+    for wrench in loads:
+        stop.update(wrench, check=False)
+        stepwise.append(stop.estimate.copy())
+    estimates = load_estimates(loads, tau_s, PERIOD_S)
+    np.testing.assert_allclose(estimates, np.array(stepwise), rtol=0, atol=1e-9)
+    stop.reset()
+    expected = first_trip(stop, list(loads))
+    got = batch_first_trip(over_limit(estimates, LIMITS), debounce_periods(0.01, PERIOD_S))
+    assert got == expected
+    assert got is not None  # the 200 ms pulse trips every one of these estimates
+
+
+def test_the_series_trip_needs_a_whole_run_past_the_limit():
+    over = np.array([0, 1, 1, 1, 1, 1, 0, 1, 1, 1, 1, 1, 1, 0], dtype=bool)
+    assert batch_first_trip(over, 5) == 12  # the first run has 5 periods, the second 6
+    assert batch_first_trip(over[:12], 5) is None
+    assert batch_first_trip(over, 0) == 1

@@ -1,0 +1,162 @@
+"""Fitting the protective stop's load time constant to recorded pushes (``stop_timing``).
+
+End to end: the virtual UR5e is given a stop of known timing (a 0.1 s lag, 10 ms debounce), a
+schedule of pushes past 60 N is applied to its tool, the real ur_rtde receive interface records
+the stream, and the fit must recover the time constant from it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from excavate.backends.ur5e.stop_timing import (
+    FORCE_COLUMNS,
+    armed_windows,
+    consistent_range,
+    fit_time_constant,
+    load_recording,
+    main,
+    pushes,
+    record,
+)
+from excavate.config.experiment import PStopLimits
+
+LIMITS = PStopLimits(force_n=60.0, torque_nm=10.0)
+TAUS_S = np.arange(0.0, 0.3001, 0.005)
+
+
+@dataclass(frozen=True)
+class Pushes:
+    """A picklable force function: pushes of ``force_n`` along -x, (start s, length s) each."""
+
+    times_s: tuple[tuple[float, float], ...]
+    force_n: float = 90.0
+
+    def __call__(self, tcp_pose: np.ndarray, t: float) -> np.ndarray:
+        on = any(start <= t < start + length for start, length in self.times_s)
+        return np.array([-self.force_n if on else 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
+
+
+def write_recording(path: Path, time_s, fx_n, mode) -> None:
+    """A recording in ur_rtde's file format (the columns `record` writes)."""
+    header = ["timestamp", *FORCE_COLUMNS, "safety_mode"]
+    lines = [",".join(header)]
+    for t, fx, m in zip(time_s, fx_n, mode, strict=True):
+        lines.append(",".join([f"{t:.6f}", f"{fx:.6f}", *["0.000000"] * 5, str(int(m))]))
+    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+
+
+def test_the_virtual_arm_s_stop_time_constant_is_recovered(start_server, tmp_path):
+    """Pushes of 40 and 80 ms at 90 N pass a 0.1 s lag; a held push trips it after about
+    0.1 s ln 3 + 10 ms = 120 ms. The fit keeps 0.1 s and rejects 0.05 s (which trips on the
+    80 ms push) and 0.15 s (which trips later than the arm did)."""
+    schedule = Pushes(((2.0, 0.04), (2.5, 0.08), (3.0, 0.6)))
+    robot = start_server(force_fn=schedule, pstop_load_time_constant_s=0.1, pstop_debounce_s=0.01)
+    out = tmp_path / "pushes.csv"
+    # the recording starts before the first push (controller time 2 s) and covers the held one
+    assert robot.time_s < 1.5
+    stops = record(robot.host, out, seconds=3.9 - robot.time_s)
+    assert robot.is_protective_stopped
+    assert stops == 1
+
+    recording = load_recording(out, rest_s=0.2)
+    assert [w.stopped for w in armed_windows(recording)] == [True]
+    found = pushes(recording, LIMITS)
+    assert [p.stop_after_s is None for p in found] == [True, True, False]
+    assert [p.past_limit_s for p in found[:2]] == pytest.approx([0.04, 0.08], abs=0.015)
+    assert found[2].stop_after_s == pytest.approx(0.12, abs=0.03)
+    assert max(p.peak_force_n for p in found) == pytest.approx(90.0)
+    outcomes = {
+        round(o.tau_s, 3): o for o in fit_time_constant(recording, LIMITS, TAUS_S, 0.01, 0.03)
+    }
+    assert outcomes[0.1].consistent, outcomes[0.1]
+    assert outcomes[0.05].early == 1  # trips on the 80 ms push, where the arm did not stop
+    assert outcomes[0.15].missed == 1  # would trip later than the arm stopped
+    low, high = consistent_range(list(outcomes.values()))
+    assert low <= 0.1 <= high and high - low <= 0.04
+
+
+def test_a_synthetic_recording_gives_the_stop_s_lead_and_the_range(tmp_path):
+    """A held 80 N push from rest with the stop reported 132 ms later: at 0 s the emulation
+    trips after 10 ms, far too early for a 30 ms latency; at 0.1 s, 0.1 ln 4 + 10 ms = 149 ms,
+    after the report (missed). The range lies between."""
+    period = 0.002
+    t = np.arange(0.0, 2.0, period)
+    fx = np.where(t >= 1.0, 80.0, 0.0)
+    stop_at = 1.0 + 0.132
+    mode = np.where(t >= stop_at - 1e-9, 3, 1)
+    path = tmp_path / "rec.csv"
+    write_recording(path, t, fx, mode)
+    recording = load_recording(path)
+    outcomes = fit_time_constant(recording, LIMITS, TAUS_S, 0.01, 0.03)
+    by_tau = {round(o.tau_s, 3): o for o in outcomes}
+    assert by_tau[0.0].early == 1
+    assert by_tau[0.1].missed == 1
+    low, high = consistent_range(outcomes)
+    # the emulated trip comes about tau ln 4 + 10 ms after the push begins (past 60 N once
+    # 80 (1 - exp(-t / tau)) > 60, then the debounce's 5 periods), and must fall within the 30 ms
+    # before the report at 132 ms: tau ln 4 in about [92, 122] ms, tau in [0.066, 0.088] s
+    assert 0.065 <= low <= 0.075 and 0.08 <= high <= 0.09, (low, high)
+    for tau in np.arange(low, high + 1e-9, 0.005):
+        assert by_tau[round(tau, 3)].consistent
+        assert 0.0 <= by_tau[round(tau, 3)].lead_s[0] <= 0.03
+
+
+def test_gaps_and_repeated_samples_are_held_on_the_grid(tmp_path):
+    t = np.array([0.0, 0.002, 0.002, 0.004, 0.012, 0.014] + list(0.016 + 0.002 * np.arange(400)))
+    fx = np.where(t >= 0.012, 5.0, 1.0)
+    fx[2] = 2.0  # the last row of a repeated timestamp is kept
+    path = tmp_path / "rec.csv"
+    write_recording(path, t, fx, np.ones(len(t)))
+    recording = load_recording(path, rest_s=0.005)
+    assert recording.largest_gap_s == pytest.approx(0.008)
+    # the rest mean (1, 2, 1 at 0, 2, 4 ms) is the zero; 6-10 ms hold the 4 ms sample
+    rest = (1.0 + 2.0 + 1.0) / 3
+    np.testing.assert_allclose(recording.wrench[:7, 0], np.array([1, 2, 1, 1, 1, 1, 5]) - rest)
+
+
+def test_bad_recordings_and_an_existing_output_are_refused(tmp_path, capsys):
+    path = tmp_path / "rec.csv"
+    path.write_text("timestamp,safety_mode\n0.0,1\n", encoding="utf-8")
+    with pytest.raises(SystemExit) as exit_info:
+        main(["fit", str(path)])
+    assert exit_info.value.code == 2
+    assert "no column 'actual_TCP_force_0'" in capsys.readouterr().out
+
+    t = np.arange(0.0, 1.0, 0.002)
+    write_recording(path, t, np.zeros(len(t)), np.where(t < 0.1, 3, 1))
+    with pytest.raises(SystemExit) as exit_info:
+        main(["fit", str(path)])
+    assert exit_info.value.code == 2
+    assert "not in normal mode during the first 0.5 s" in capsys.readouterr().out
+
+    with pytest.raises(SystemExit) as exit_info:
+        main(["record", "--host", "127.0.0.1", "--out", str(path)])
+    assert exit_info.value.code == 2
+    assert "exists" in capsys.readouterr().out
+    assert path.read_text(encoding="utf-8").startswith("timestamp,")  # untouched
+
+
+def test_the_fit_command_prints_the_range_and_the_stretches(tmp_path, capsys):
+    t = np.arange(0.0, 2.0, 0.002)
+    fx = np.where((t >= 0.8) & (t < 0.84), 90.0, 0.0) + np.where(t >= 1.2, 80.0, 0.0)
+    write_recording(tmp_path / "rec.csv", t, fx, np.where(t >= 1.332 - 1e-9, 3, 1))
+    with pytest.raises(SystemExit) as exit_info:
+        main(["fit", str(tmp_path / "rec.csv"), "--tau-max-s", "0.2"])
+    assert exit_info.value.code == 0
+    printed = capsys.readouterr().out
+    assert "1 armed stretches, 1 protective stops, 2 pushes past 60 N" in printed
+    assert "push 0: at 0.80 s, 40 ms past the limit, peak 90 N, passed" in printed
+    assert "push 1: at 1.20 s, 132 ms past the limit, peak 80 N, protective stop" in printed
+    # the held push alone allows tau from about 0.066 s (above); the 40 ms push passes those
+    assert "consistent: pstop_load_time_constant_s from 0.07" in printed
+    # a recording nothing explains: a stop with no load at all
+    write_recording(tmp_path / "none.csv", t, np.zeros(len(t)), np.where(t >= 1.5, 3, 1))
+    with pytest.raises(SystemExit) as exit_info:
+        main(["fit", str(tmp_path / "none.csv")])
+    assert exit_info.value.code == 1
+    assert "no time constant explains every stretch" in capsys.readouterr().out
