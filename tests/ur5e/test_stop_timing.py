@@ -7,12 +7,14 @@ the stream, and the fit must recover the time constant from it.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import math
+import time
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+from excavate.backends.ur5e.backend import UR5eBackend
 from excavate.backends.ur5e.stop_timing import (
     FORCE_COLUMNS,
     armed_windows,
@@ -23,22 +25,14 @@ from excavate.backends.ur5e.stop_timing import (
     pushes,
     record,
 )
+from excavate.backends.virtual_ur5e import TimedPushes
 from excavate.config.experiment import PStopLimits
+from excavate.config.ur5e import UR5eBackendConfig
+
+from .conftest import experiment_dict
 
 LIMITS = PStopLimits(force_n=60.0, torque_nm=10.0)
 TAUS_S = np.arange(0.0, 0.3001, 0.005)
-
-
-@dataclass(frozen=True)
-class Pushes:
-    """A picklable force function: pushes of ``force_n`` along -x, (start s, length s) each."""
-
-    times_s: tuple[tuple[float, float], ...]
-    force_n: float = 90.0
-
-    def __call__(self, tcp_pose: np.ndarray, t: float) -> np.ndarray:
-        on = any(start <= t < start + length for start, length in self.times_s)
-        return np.array([-self.force_n if on else 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
 
 
 def write_recording(path: Path, time_s, fx_n, mode) -> None:
@@ -54,7 +48,7 @@ def test_the_virtual_arm_s_stop_time_constant_is_recovered(start_server, tmp_pat
     """Pushes of 40 and 80 ms at 90 N pass a 0.1 s lag; a held push trips it after about
     0.1 s ln 3 + 10 ms = 120 ms. The fit keeps 0.1 s and rejects 0.05 s (which trips on the
     80 ms push) and 0.15 s (which trips later than the arm did)."""
-    schedule = Pushes(((2.0, 0.04), (2.5, 0.08), (3.0, 0.6)))
+    schedule = TimedPushes(((2.0, 0.04), (2.5, 0.08), (3.0, 0.6)))
     robot = start_server(force_fn=schedule, pstop_load_time_constant_s=0.1, pstop_debounce_s=0.01)
     out = tmp_path / "pushes.csv"
     # the recording starts before the first push (controller time 2 s) and covers the held one
@@ -160,3 +154,35 @@ def test_the_fit_command_prints_the_range_and_the_stretches(tmp_path, capsys):
         main(["fit", str(tmp_path / "none.csv")])
     assert exit_info.value.code == 1
     assert "no time constant explains every stretch" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("tau_s", [0.0, 0.1])
+def test_the_hardware_backend_s_software_stop_reads_through_the_time_constant(
+    start_server, host, tau_s
+):
+    """The ur5e backend's software P-stop with ``pstop_load_time_constant_s``: at 0 it stops on a
+    40 ms push of 90 N; at 0.1 s it lets that push pass and stops a held one about
+    0.1 s ln 3 = 110 ms (plus the 6 ms debounce) after it begins. The controller's own limit is
+    out of reach (200 N)."""
+    robot = start_server(force_limit_n=200.0)
+    config = UR5eBackendConfig(
+        **{**experiment_dict(host)["backend"], "pstop_load_time_constant_s": tau_s}
+    )
+    with UR5eBackend(config, PStopLimits()) as backend:
+        # the pushes in the controller's time, far enough ahead to be set before they begin
+        brief = robot.time_s + 1.0
+        held = brief + 0.5
+        robot.set_force_fn(TimedPushes(((brief, 0.04), (held, 0.6))))
+        assert robot.time_s < brief - 0.1
+        stopped_at = None
+        while stopped_at is None:
+            obs = backend.read()
+            if obs.pstop:
+                stopped_at = obs.t_s
+            assert obs.t_s < held + 1.0, "no stop"
+            time.sleep(0.001)
+    assert robot.is_protective_stopped
+    if tau_s == 0.0:
+        assert brief <= stopped_at <= brief + 0.04
+    else:
+        assert held + 0.1 <= stopped_at <= held + 0.1 * math.log(3.0) + 0.006 + 0.05

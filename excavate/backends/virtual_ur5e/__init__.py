@@ -15,7 +15,7 @@ from __future__ import annotations
 import threading
 
 from excavate.backends.virtual_ur5e.commands import Command
-from excavate.backends.virtual_ur5e.force import ForceFn, SpringWall
+from excavate.backends.virtual_ur5e.force import ForceFn, SpringWall, TimedPushes
 from excavate.backends.virtual_ur5e.process import VirtualUR5eProcess
 from excavate.backends.virtual_ur5e.server import (
     DASHBOARD_PORT,
@@ -33,6 +33,7 @@ __all__ = [
     "RTDE_PORT",
     "SCRIPT_PORT",
     "SpringWall",
+    "TimedPushes",
     "VirtualUR5e",
     "VirtualUR5eProcess",
     "serve",

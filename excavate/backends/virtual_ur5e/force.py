@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["ForceFn", "ForceModel", "SpringWall"]
+__all__ = ["ForceFn", "ForceModel", "SpringWall", "TimedPushes"]
 
 ForceFn = Callable[[np.ndarray, float], Sequence[float]]
 """(tcp_pose [x, y, z, rx, ry, rz], controller time s) -> wrench [fx, fy, fz, tx, ty, tz]."""
@@ -103,3 +103,35 @@ class SpringWall:
         depth = max(0.0, self.z0 - float(tcp_pose[2]))
         fz = self.stiffness_n_per_m * depth + self.sensor_bias_fz_n
         return np.array([0.0, 0.0, fz, 0.0, 0.0, 0.0])
+
+
+@dataclass(frozen=True)
+class TimedPushes:
+    """Pushes on the tool at set controller times, wherever it is (an operator with a gauge).
+
+    A picklable force function, for rehearsing ``backends/ur5e/stop_timing.py`` and testing a
+    protective stop's timing.
+
+    Attributes:
+        times_s: (start, length) of each push in controller time, s.
+        force_n: each push's force, N, along ``direction``.
+        direction: the push's unit direction in the base frame (default -x).
+    """
+
+    times_s: tuple[tuple[float, float], ...]
+    force_n: float = 90.0
+    direction: tuple[float, float, float] = (-1.0, 0.0, 0.0)
+
+    def __call__(self, tcp_pose: np.ndarray, t: float) -> np.ndarray:
+        """Wrench on the tool at controller time ``t`` (the pose is unused).
+
+        Args:
+            tcp_pose: [x, y, z, rx, ry, rz].
+            t: controller time, s.
+
+        Returns:
+            ``force_n`` along ``direction`` during a push, else zero; no torque.
+        """
+        on = any(start <= t < start + length for start, length in self.times_s)
+        force = self.force_n * np.asarray(self.direction, dtype=float) if on else np.zeros(3)
+        return np.concatenate([force, np.zeros(3)])
