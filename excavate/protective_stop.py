@@ -9,11 +9,12 @@ load through a first-order lag (``backends/sim/compliance.py``). So the emulated
 tool's wrench through such a lag (``pstop_load_time_constant_s``; 0 reads the wrench of the
 instant), and it trips once that estimate has been beyond a limit for longer than the debounce.
 
-:class:`ProtectiveStop` follows the load one period at a time (the simulator's control loop);
-:func:`load_estimates`, :func:`over_limit` and :func:`first_trip` compute the same estimate and
-trip for a whole recorded series at once (``backends/ur5e/stop_timing.py`` fits the time constant
-to a real arm's stops with them). Both use :func:`lag_blend` and :func:`debounce_periods`, so the
-two cannot drift apart.
+:class:`ProtectiveStop` follows the load one period at a time (the simulator's control loop; the
+ur5e backend's software stop uses its :func:`lag_step`); :func:`load_estimates`,
+:func:`over_limit` and :func:`first_trip` compute the same estimate (to rounding: about 1e-13 N)
+and trip for a whole recorded series at once (``backends/ur5e/stop_timing.py`` fits the time
+constant to a real arm's stops with them). Both use :func:`lag_blend` and
+:func:`debounce_periods`, so the two cannot drift apart.
 """
 
 from __future__ import annotations
@@ -56,6 +57,22 @@ def debounce_periods(debounce_s: float, period_s: float) -> int:
     return int(math.ceil(debounce_s / period_s - 1e-9))
 
 
+def lag_step(estimate: np.ndarray, wrench: np.ndarray, blend: float) -> np.ndarray:
+    """One update of the load estimate.
+
+    Args:
+        estimate: the estimate before the update.
+        wrench: the new wrench.
+        blend: :func:`lag_blend` for the time since the last update.
+
+    Returns:
+        The new estimate; with a blend of 1 exactly (a copy of) the wrench.
+    """
+    if blend == 1.0:
+        return np.array(wrench, dtype=float)  # exactly the wrench (no lag)
+    return estimate + blend * (wrench - estimate)
+
+
 def load_estimates(
     wrenches: np.ndarray, load_time_constant_s: float, period_s: float
 ) -> np.ndarray:
@@ -78,20 +95,25 @@ def load_estimates(
     return lfilter([blend], [1.0, blend - 1.0], wrenches, axis=0)
 
 
-def over_limit(estimates: np.ndarray, limits: PStopLimits) -> np.ndarray:
-    """Whether each estimate's force or torque norm is beyond its limit.
+def over_limit(
+    estimates: np.ndarray, force_limit_n: float, torque_limit_nm: float | None = None
+) -> np.ndarray:
+    """Whether each estimate's force (or torque) norm is beyond its limit.
 
     Args:
         estimates: load estimates, shape (n, 6).
-        limits: the force and torque norms that trip the stop.
+        force_limit_n: the force norm that trips the stop, N.
+        torque_limit_nm: the torque norm that trips it, Nm; None judges the force alone (the
+            UR's own safety system has no tool-torque limit).
 
     Returns:
         A boolean array of shape (n,).
     """
     estimates = np.asarray(estimates, dtype=float)
-    force = np.linalg.norm(estimates[:, :3], axis=1)
-    torque = np.linalg.norm(estimates[:, 3:], axis=1)
-    return (force > float(limits.force_n)) | (torque > float(limits.torque_nm))
+    over = np.linalg.norm(estimates[:, :3], axis=1) > float(force_limit_n)
+    if torque_limit_nm is not None:
+        over |= np.linalg.norm(estimates[:, 3:], axis=1) > float(torque_limit_nm)
+    return over
 
 
 def first_trip(over: np.ndarray, debounce: int) -> int | None:
@@ -171,11 +193,7 @@ class ProtectiveStop:
         Returns:
             Whether the stop has tripped (it stays tripped until :meth:`clear`).
         """
-        wrench = np.asarray(wrench, dtype=float)
-        if self._blend == 1.0:
-            self.estimate = wrench.copy()  # exactly the wrench (no lag)
-        else:
-            self.estimate = self.estimate + self._blend * (wrench - self.estimate)
+        self.estimate = lag_step(self.estimate, np.asarray(wrench, dtype=float), self._blend)
         if check and not self.tripped:
             est = self.estimate
             over = (

@@ -140,11 +140,12 @@ class UR5eBackendConfig(BaseModel):
         0.0,
         ge=0.0,
         le=0.5,
-        description="The software P-stop reads actual_TCP_force through a first-order lag of "
-        "this time constant, as the simulator's emulated stop reads the tool's load (0: the "
-        "reading of the instant). Set it only to a value measured on this arm (`python -m "
-        "excavate.backends.ur5e.stop_timing`, docs/hardware.md); the controller's own force "
-        "limit acts regardless.",
+        description="The software P-stop reads actual_TCP_force's force through a first-order "
+        "lag of this time constant, as the simulator's emulated stop reads the tool's load (0: "
+        "the reading of the instant); the torque is always judged at once. Set it only to a "
+        "value measured on this arm (`python -m excavate.backends.ur5e.stop_timing`, "
+        "docs/hardware.md), with pstop_debounce_s set to the fit's debounce; the controller's "
+        "own force limit acts regardless.",
     )
     stale_data_timeout_s: Real = Field(
         0.1, gt=0.0, le=2.0, description="No new RTDE sample this long counts as a lost link."

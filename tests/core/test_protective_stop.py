@@ -113,7 +113,8 @@ def test_the_whole_series_form_gives_the_step_form_estimate_and_trip(tau_s):
     np.testing.assert_allclose(estimates, np.array(stepwise), rtol=0, atol=1e-9)
     stop.reset()
     expected = first_trip(stop, list(loads))
-    got = batch_first_trip(over_limit(estimates, LIMITS), debounce_periods(0.01, PERIOD_S))
+    over = over_limit(estimates, LIMITS.force_n, LIMITS.torque_nm)
+    got = batch_first_trip(over, debounce_periods(0.01, PERIOD_S))
     assert got == expected
     assert got is not None  # the 200 ms pulse trips every one of these estimates
 
@@ -123,3 +124,24 @@ def test_the_series_trip_needs_a_whole_run_past_the_limit():
     assert batch_first_trip(over, 5) == 12  # the first run has 5 periods, the second 6
     assert batch_first_trip(over[:12], 5) is None
     assert batch_first_trip(over, 0) == 1
+
+
+def test_the_series_form_re_arms_as_the_step_form_does_after_a_clear():
+    """A fit re-arms the stop at each unlock: the estimate carries on, the debounce restarts.
+    The step form cleared at period 100 and the series form judged from period 100 agree."""
+    loads = [drag(90.0)] * 300
+    stop = ProtectiveStop(LIMITS, 0.05, 0.01, PERIOD_S)
+    for wrench in loads[:100]:
+        stop.update(wrench, check=False)
+    stop.clear()
+    expected = first_trip(stop, loads[100:])
+    assert expected == 5  # the estimate is already past 60 N: the debounce alone
+    estimates = load_estimates(np.array(loads), 0.05, PERIOD_S)
+    got = batch_first_trip(over_limit(estimates, 60.0)[100:], debounce_periods(0.01, PERIOD_S))
+    assert got == expected
+
+
+def test_the_force_alone_can_be_judged():
+    twist = np.array([[0.0, 0.0, 0.0, 0.0, 0.0, 12.0], [0.0, 0.0, 61.0, 0.0, 0.0, 0.0]])
+    assert over_limit(twist, 60.0, 10.0).tolist() == [True, True]
+    assert over_limit(twist, 60.0).tolist() == [False, True]

@@ -33,6 +33,7 @@ from .conftest import experiment_dict
 
 LIMITS = PStopLimits(force_n=60.0, torque_nm=10.0)
 TAUS_S = np.arange(0.0, 0.3001, 0.005)
+FIT = {"force_limit_n": 60.0, "debounce_s": 0.01, "latency_s": 0.03, "jitter_s": 0.004}
 
 
 def write_recording(path: Path, time_s, fx_n, mode) -> None:
@@ -53,20 +54,19 @@ def test_the_virtual_arm_s_stop_time_constant_is_recovered(start_server, tmp_pat
     out = tmp_path / "pushes.csv"
     # the recording starts before the first push (controller time 2 s) and covers the held one
     assert robot.time_s < 1.5
-    stops = record(robot.host, out, seconds=3.9 - robot.time_s)
+    # well past the stop (about 3.12 s), also if the virtual clock falls behind the wall's
+    stops = record(robot.host, out, seconds=5.0 - robot.time_s)
     assert robot.is_protective_stopped
     assert stops == 1
 
     recording = load_recording(out, rest_s=0.2)
     assert [w.stopped for w in armed_windows(recording)] == [True]
-    found = pushes(recording, LIMITS)
+    found = pushes(recording, 60.0, 0.03)
     assert [p.stop_after_s is None for p in found] == [True, True, False]
     assert [p.past_limit_s for p in found[:2]] == pytest.approx([0.04, 0.08], abs=0.015)
     assert found[2].stop_after_s == pytest.approx(0.12, abs=0.03)
     assert max(p.peak_force_n for p in found) == pytest.approx(90.0)
-    outcomes = {
-        round(o.tau_s, 3): o for o in fit_time_constant(recording, LIMITS, TAUS_S, 0.01, 0.03)
-    }
+    outcomes = {round(o.tau_s, 3): o for o in fit_time_constant(recording, TAUS_S, **FIT)}
     assert outcomes[0.1].consistent, outcomes[0.1]
     assert outcomes[0.05].early == 1  # trips on the 80 ms push, where the arm did not stop
     assert outcomes[0.15].missed == 1  # would trip later than the arm stopped
@@ -86,7 +86,7 @@ def test_a_synthetic_recording_gives_the_stop_s_lead_and_the_range(tmp_path):
     path = tmp_path / "rec.csv"
     write_recording(path, t, fx, mode)
     recording = load_recording(path)
-    outcomes = fit_time_constant(recording, LIMITS, TAUS_S, 0.01, 0.03)
+    outcomes = fit_time_constant(recording, TAUS_S, **{**FIT, "jitter_s": 0.0})
     by_tau = {round(o.tau_s, 3): o for o in outcomes}
     assert by_tau[0.0].early == 1
     assert by_tau[0.1].missed == 1
@@ -103,10 +103,12 @@ def test_a_synthetic_recording_gives_the_stop_s_lead_and_the_range(tmp_path):
 def test_gaps_and_repeated_samples_are_held_on_the_grid(tmp_path):
     t = np.array([0.0, 0.002, 0.002, 0.004, 0.012, 0.014] + list(0.016 + 0.002 * np.arange(400)))
     fx = np.where(t >= 0.012, 5.0, 1.0)
-    fx[2] = 2.0  # the last row of a repeated timestamp is kept
+    fx[1], fx[2] = 2.0, 3.0  # the first row of a repeated timestamp is kept
     path = tmp_path / "rec.csv"
     write_recording(path, t, fx, np.ones(len(t)))
     recording = load_recording(path, rest_s=0.005)
+    assert len(recording.gaps_s) == 1
+    assert recording.gaps_s[0] == pytest.approx((0.004, 0.008))
     assert recording.largest_gap_s == pytest.approx(0.008)
     # the rest mean (1, 2, 1 at 0, 2, 4 ms) is the zero; 6-10 ms hold the 4 ms sample
     rest = (1.0 + 2.0 + 1.0) / 3
@@ -119,20 +121,84 @@ def test_bad_recordings_and_an_existing_output_are_refused(tmp_path, capsys):
     with pytest.raises(SystemExit) as exit_info:
         main(["fit", str(path)])
     assert exit_info.value.code == 2
-    assert "no column 'actual_TCP_force_0'" in capsys.readouterr().out
+    assert "no column 'actual_TCP_force_0'" in capsys.readouterr().err
 
     t = np.arange(0.0, 1.0, 0.002)
     write_recording(path, t, np.zeros(len(t)), np.where(t < 0.1, 3, 1))
     with pytest.raises(SystemExit) as exit_info:
         main(["fit", str(path)])
     assert exit_info.value.code == 2
-    assert "not in normal mode during the first 0.5 s" in capsys.readouterr().out
+    assert "not in normal mode during the first 0.5 s" in capsys.readouterr().err
 
     with pytest.raises(SystemExit) as exit_info:
         main(["record", "--host", "127.0.0.1", "--out", str(path)])
     assert exit_info.value.code == 2
-    assert "exists" in capsys.readouterr().out
+    assert "exists" in capsys.readouterr().err
     assert path.read_text(encoding="utf-8").startswith("timestamp,")  # untouched
+
+    header = ",".join(["timestamp", *FORCE_COLUMNS, "safety_mode"])
+    for text, message in [
+        (header + "\n", "no samples"),  # a recording stopped at once
+        (header + "\n0.0,0,0,0,0,0,0,1\n0.002,0,0\n", "rec.csv:3: 3 fields, 8 numbers expected"),
+        (header + "\n0.0,0,0,0,0,0,0,x\n", "rec.csv:2: 8 fields"),
+    ]:
+        path.write_text(text, encoding="utf-8")
+        with pytest.raises(SystemExit) as exit_info:
+            main(["fit", str(path)])
+        assert exit_info.value.code == 2
+        assert message in capsys.readouterr().err
+    with pytest.raises(SystemExit) as exit_info:
+        main(["fit", str(tmp_path / "missing.csv")])
+    assert exit_info.value.code == 2
+    assert "missing.csv" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as exit_info:
+        main(["fit", str(path), "--tau-step-s", "0"])
+    assert exit_info.value.code == 2
+    assert "must be above 0, got 0" in capsys.readouterr().err
+
+
+def test_the_fit_judges_the_force_alone_unless_a_torque_limit_is_given(tmp_path):
+    """The UR's safety system has no tool-torque limit: a 300 ms lean at 12.5 Nm (50 N) that the
+    arm let pass must not count against any time constant unless a torque limit is asked for."""
+    t = np.arange(0.0, 2.0, 0.002)
+    fx = np.where((t >= 0.7) & (t < 1.0), 50.0, 0.0) + np.where(t >= 1.2, 80.0, 0.0)
+    path = tmp_path / "rec.csv"
+    lines = [",".join(["timestamp", *FORCE_COLUMNS, "safety_mode"])]
+    for ti, f in zip(t, fx, strict=True):
+        torque = 12.5 if 0.7 <= ti < 1.0 else 0.0
+        mode = 3 if ti >= 1.332 - 1e-9 else 1
+        lines.append(f"{ti:.6f},{f:.6f},0,0,0,0,{torque:.6f},{mode}")
+    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    recording = load_recording(path)
+    force_only = fit_time_constant(recording, TAUS_S, **FIT)
+    assert consistent_range(force_only) is not None
+    with_torque = fit_time_constant(recording, TAUS_S, **FIT, torque_limit_nm=10.0)
+    assert consistent_range(with_torque) is None
+
+
+def test_a_push_released_just_before_the_stop_shows_is_the_stop_s(tmp_path):
+    t = np.arange(0.0, 2.0, 0.002)
+    fx = np.where((t >= 1.2) & (t < 1.326), 80.0, 0.0)
+    path = tmp_path / "rec.csv"
+    write_recording(path, t, fx, np.where(t >= 1.332 - 1e-9, 3, 1))
+    (push,) = pushes(load_recording(path), 60.0, 0.03)
+    assert push.past_limit_s == pytest.approx(0.126)
+    assert push.stop_after_s == pytest.approx(0.132)
+    (push,) = pushes(load_recording(path), 60.0, 0.002)  # a latency too short to claim it
+    assert push.stop_after_s is None
+
+
+def test_a_gap_next_to_a_stop_is_warned_of(tmp_path, capsys):
+    t = np.arange(0.0, 2.0, 0.002)
+    keep = (t < 1.317) | (t > 1.331)  # no sample from 1.316 s to the stop at 1.332 s
+    fx = np.where(t >= 1.2, 80.0, 0.0)
+    path = tmp_path / "rec.csv"
+    write_recording(path, t[keep], fx[keep], np.where(t >= 1.332 - 1e-9, 3, 1)[keep])
+    with pytest.raises(SystemExit):
+        main(["fit", str(path)])
+    printed = capsys.readouterr().out
+    assert "1 gaps between samples, the longest 16 ms" in printed
+    assert "warning: 16 ms without a sample at 1.316 s, next to the stop at 1.332 s" in printed
 
 
 def test_the_fit_command_prints_the_range_and_the_stretches(tmp_path, capsys):
@@ -156,33 +222,54 @@ def test_the_fit_command_prints_the_range_and_the_stretches(tmp_path, capsys):
     assert "no time constant explains every stretch" in capsys.readouterr().out
 
 
-@pytest.mark.parametrize("tau_s", [0.0, 0.1])
-def test_the_hardware_backend_s_software_stop_reads_through_the_time_constant(
-    start_server, host, tau_s
-):
-    """The ur5e backend's software P-stop with ``pstop_load_time_constant_s``: at 0 it stops on a
-    40 ms push of 90 N; at 0.1 s it lets that push pass and stops a held one about
-    0.1 s ln 3 = 110 ms (plus the 6 ms debounce) after it begins. The controller's own limit is
-    out of reach (200 N)."""
-    robot = start_server(force_limit_n=200.0)
+def _first_software_stop(robot, host: str, tau_s: float, pushes) -> tuple[float, float, float]:
+    """Connect the ur5e backend with ``pstop_load_time_constant_s = tau_s``, give the virtual
+    arm ``pushes(brief, held)`` (controller times, far enough ahead to be set before they begin)
+    and read until the software P-stop trips. Returns (its controller time, brief, held)."""
     config = UR5eBackendConfig(
         **{**experiment_dict(host)["backend"], "pstop_load_time_constant_s": tau_s}
     )
     with UR5eBackend(config, PStopLimits()) as backend:
-        # the pushes in the controller's time, far enough ahead to be set before they begin
         brief = robot.time_s + 1.0
         held = brief + 0.5
-        robot.set_force_fn(TimedPushes(((brief, 0.04), (held, 0.6))))
+        robot.set_force_fn(pushes(brief, held))
         assert robot.time_s < brief - 0.1
-        stopped_at = None
-        while stopped_at is None:
+        while True:
             obs = backend.read()
             if obs.pstop:
-                stopped_at = obs.t_s
+                break
             assert obs.t_s < held + 1.0, "no stop"
             time.sleep(0.001)
     assert robot.is_protective_stopped
+    return obs.t_s, brief, held
+
+
+@pytest.mark.parametrize("tau_s", [0.0, 0.1])
+def test_the_hardware_backend_s_software_stop_reads_through_the_time_constant(
+    start_server, host, tau_s
+):
+    """The ur5e backend's software P-stop with ``pstop_load_time_constant_s``: at 0 it stops on an
+    80 ms push of 90 N; at 0.1 s it lets that push pass (the estimate reaches 50 N) and stops a
+    held one about 0.1 s ln 3 = 110 ms (plus the 6 ms debounce) after it begins. The
+    controller's own limit is out of reach (200 N)."""
+    robot = start_server(force_limit_n=200.0)
+    stopped_at, brief, held = _first_software_stop(
+        robot, host, tau_s, lambda brief, held: TimedPushes(((brief, 0.08), (held, 0.6)))
+    )
     if tau_s == 0.0:
-        assert brief <= stopped_at <= brief + 0.04
+        assert brief <= stopped_at <= brief + 0.08
     else:
         assert held + 0.1 <= stopped_at <= held + 0.1 * math.log(3.0) + 0.006 + 0.05
+
+
+def test_the_hardware_backend_judges_the_torque_at_once_whatever_the_lag(start_server, host):
+    """The software stop is the arm's only tool-torque limit: with a 0.1 s lag on the force, an
+    80 ms twist of 12 Nm (no force) still stops the arm within it."""
+    robot = start_server(force_limit_n=200.0)
+    stopped_at, brief, _ = _first_software_stop(
+        robot,
+        host,
+        0.1,
+        lambda brief, held: TimedPushes(((brief, 0.08),), force_n=0.0, torque_nm=12.0),
+    )
+    assert brief <= stopped_at <= brief + 0.08

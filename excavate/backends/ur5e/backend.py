@@ -49,7 +49,7 @@ from excavate.backends.ur5e.volume import VolumeMeter
 from excavate.config.experiment import PStopLimits
 from excavate.config.ur5e import UR5eBackendConfig
 from excavate.geometry import pose_from_xyz_rotvec, pose_to_xyz_rotvec, so3_log
-from excavate.protective_stop import lag_blend
+from excavate.protective_stop import lag_blend, lag_step
 
 _log = logging.getLogger(__name__)
 
@@ -103,8 +103,8 @@ class UR5eBackend(Backend):
         self._pstop_seen_at: float | None = None
         self._over_limit_since: float | None = None
         self._software_pstop = False
-        # The software P-stop's load estimate: actual_TCP_force through pstop_load_time_constant_s
-        self._load_estimate = np.zeros(6)
+        # The software P-stop's force estimate: actual_TCP_force through pstop_load_time_constant_s
+        self._force_estimate = np.zeros(3)
         self._load_estimate_t: float | None = None
         self._last_timestamp = -1.0
         self._last_timestamp_wall = 0.0
@@ -201,7 +201,7 @@ class UR5eBackend(Backend):
         self.volume_meter.begin(setup)
         self._call(self._control.zeroFtSensor, "zeroFtSensor")
         self._over_limit_since = None
-        self._load_estimate, self._load_estimate_t = np.zeros(6), None  # the scoop's arm at rest
+        self._force_estimate, self._load_estimate_t = np.zeros(3), None  # the scoop's arm at rest
         self._move_linear(
             start, self.config.descend_speed_m_s, stop_force_n=self.config.approach_stop_force_n
         )
@@ -253,14 +253,14 @@ class UR5eBackend(Backend):
             self._stop_after_failure()
             raise ConnectionLostError(f"reading from the UR5e failed: {exc}") from exc
         self._check_fresh(timestamp)
-        self._follow_load(float(timestamp), wrench)
+        judged = self._follow_load(float(timestamp), wrench)
         ending = [name for bit, name in _RUN_ENDING_BITS.items() if bits & (1 << bit)]
         if ending:
             self._stop_after_failure()
             raise ConnectionLostError(f"the controller reports: {', '.join(ending)}")
         pstop = bool(bits & PROTECTIVE_STOP_BIT) or self._software_pstop
         if watch_loads and not pstop:
-            pstop = self._watch_loads(self._load_estimate)
+            pstop = self._watch_loads(judged)
         if pstop and self._pstop_seen_at is None:
             self._pstop_seen_at = time.monotonic()
         return Observation(
@@ -386,30 +386,42 @@ class UR5eBackend(Backend):
                 f"no new RTDE sample from the UR5e for {now - self._last_timestamp_wall:.3f} s"
             )
 
-    def _follow_load(self, timestamp: float, wrench: np.ndarray) -> None:
-        """Update the software P-stop's load estimate with a new sample (every read, watched or not).
+    def _follow_load(self, timestamp: float, wrench: np.ndarray) -> np.ndarray:
+        """The load the software P-stop judges for this reading (every read, watched or not).
 
-        The estimate follows ``actual_TCP_force`` through a first-order lag of
-        ``pstop_load_time_constant_s``, discretised exactly over the time since the last sample
-        (:func:`~excavate.protective_stop.lag_blend`), as the simulator's emulated stop reads the
-        tool's load; a time constant of 0 makes it the reading itself.
+        With ``pstop_load_time_constant_s`` of 0 (the default) it is the reading itself. Otherwise
+        the force follows ``actual_TCP_force`` through a first-order lag of that time constant,
+        discretised exactly over the controller time since the last new sample
+        (:func:`~excavate.protective_stop.lag_step`), as the simulator's emulated stop reads the
+        tool's load; the torque is judged on the reading of the instant, since this stop is the
+        only tool-torque limit on the arm. A reading that is not finite is judged as it is (it
+        trips the stop) and is not folded into the estimate.
+
+        Args:
+            timestamp: the reading's controller time, s.
+            wrench: ``actual_TCP_force``.
+
+        Returns:
+            The wrench to judge against the P-stop loads.
         """
-        if self._load_estimate_t is not None and timestamp <= self._load_estimate_t:
-            return  # the same RTDE sample read again
-        dt = (
-            self.control_period_s
-            if self._load_estimate_t is None
-            else timestamp - self._load_estimate_t
-        )
-        blend = lag_blend(self.config.pstop_load_time_constant_s, dt)
-        self._load_estimate = self._load_estimate + blend * (wrench - self._load_estimate)
-        self._load_estimate_t = timestamp
+        tau = self.config.pstop_load_time_constant_s
+        if tau == 0 or not np.all(np.isfinite(wrench)):
+            return wrench
+        if self._load_estimate_t is None or timestamp > self._load_estimate_t:
+            dt = (
+                self.control_period_s
+                if self._load_estimate_t is None
+                else timestamp - self._load_estimate_t
+            )
+            self._force_estimate = lag_step(self._force_estimate, wrench[:3], lag_blend(tau, dt))
+            self._load_estimate_t = timestamp
+        return np.concatenate([self._force_estimate, wrench[3:]])
 
     def _watch_loads(self, wrench: np.ndarray) -> bool:
         """Software P-stop: trigger the controller's protective stop beyond the P-stop loads.
 
         Args:
-            wrench: the load estimate (:meth:`_follow_load`).
+            wrench: the load to judge (:meth:`_follow_load`).
         """
         force = math.sqrt(float(wrench[0] ** 2 + wrench[1] ** 2 + wrench[2] ** 2))
         torque = math.sqrt(float(wrench[3] ** 2 + wrench[4] ** 2 + wrench[5] ** 2))

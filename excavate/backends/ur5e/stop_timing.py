@@ -11,14 +11,17 @@ on the arm (``docs/hardware.md``, "Measuring the protective stop's timing")::
     python -m excavate.backends.ur5e.stop_timing fit pushes.csv
 
 ``record`` only reads the arm: it opens ur_rtde's receive interface (never the control
-interface, so it cannot move the arm) and writes every RTDE sample of ``timestamp``,
-``actual_TCP_force`` and ``safety_mode`` to a CSV (ur_rtde's own file recording) while an
-operator pushes on the scoop's tip, briefly and steadily, past the limit, unlocking each stop on
-the pendant. ``fit`` replays the recorded load through the emulated stop for each candidate time
-constant and keeps those that trip where the arm did, and let pass what it let pass. What is
-fitted is the lag from the wrist sensor's reading to the stop, which is what the simulator's stop
-reads; the real safety system judges the joints' torques, so pushes in the scoop's working
-directions are the ones that carry over.
+interface, so it cannot move the arm) and writes ``timestamp``, ``actual_TCP_force`` and
+``safety_mode`` to a CSV with ur_rtde's own file recording while an operator pushes on the scoop's
+tip, briefly and steadily, past the limit, unlocking each stop on the pendant. That recorder
+polls the latest sample on the PC's clock, so a row can repeat a sample or skip one: ``fit`` keeps
+one row per timestamp, holds the last over a gap, and warns of gaps next to a stop or a push's
+onset. ``fit`` replays the recorded load through the emulated stop for each candidate time
+constant and keeps those that trip where the arm did (within the recording's jitter) and let
+pass what it let pass. What is fitted is the lag from the wrist sensor's reading of the force to
+the stop, which is what the simulator's stop reads; the real safety system judges the joints'
+torques, so pushes in the scoop's working directions are the ones that carry over, and it has no
+tool-torque limit, so the fit judges the force alone unless ``--torque-limit-nm`` is given.
 """
 
 from __future__ import annotations
@@ -26,13 +29,13 @@ from __future__ import annotations
 import argparse
 import csv
 import math
+import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from excavate.config.experiment import PStopLimits
 from excavate.protective_stop import debounce_periods, first_trip, load_estimates, over_limit
 
 __all__ = [
@@ -66,14 +69,20 @@ class Recording:
         time_s: controller time of each grid point, s.
         wrench: the TCP wrench at each point, less its mean at rest, shape (n, 6).
         safety_mode: RTDE safety_mode at each point (1 normal, 3 protective stop).
-        largest_gap_s: the longest interval between two recorded samples, s.
+        gaps_s: (time of the last sample before it, length) of every interval between two
+            recorded samples longer than a period, s.
     """
 
     period_s: float
     time_s: np.ndarray
     wrench: np.ndarray
     safety_mode: np.ndarray
-    largest_gap_s: float
+    gaps_s: tuple[tuple[float, float], ...]
+
+    @property
+    def largest_gap_s(self) -> float:
+        """The longest interval between two recorded samples, s (one period if none is longer)."""
+        return max([self.period_s, *(length for _, length in self.gaps_s)])
 
 
 @dataclass(frozen=True)
@@ -119,8 +128,8 @@ class TauOutcome:
         early: windows where the emulation trips earlier than the latency allows, or trips where
             the arm did not stop.
         missed: windows where the arm stopped and the emulation trips later or not at all.
-        lead_s: for each matched stop, how long before the arm's reported stop the emulation
-            trips, s.
+        lead_s: for each matched stop, how long before the stream first showed the stop the
+            emulation trips, s (negative: after it, within the jitter allowed).
     """
 
     tau_s: float
@@ -135,6 +144,36 @@ class TauOutcome:
         return self.early == 0 and self.missed == 0
 
 
+def _read_rows(path: Path) -> np.ndarray:
+    """The recording's rows as floats (columns timestamp, force 0..5, safety_mode).
+
+    Raises:
+        ValueError: a column is missing, a row is short or not a number (with its line), or there
+            are no rows.
+    """
+    columns = ["timestamp", *FORCE_COLUMNS, "safety_mode"]
+    with path.open(newline="", encoding="utf-8") as handle:
+        reader = csv.reader(handle)
+        header = next(reader, [])
+        missing = [c for c in columns if c not in header]
+        if missing:
+            raise ValueError(f"{path}: no column {missing[0]!r} (record it with `record`)")
+        where = [header.index(c) for c in columns]
+        rows = []
+        for line, row in enumerate(reader, start=2):
+            if not row:
+                continue
+            try:
+                rows.append([float(row[k]) for k in where])
+            except (IndexError, ValueError):
+                raise ValueError(
+                    f"{path}:{line}: {len(row)} fields, {len(header)} numbers expected"
+                ) from None
+    if not rows:
+        raise ValueError(f"{path}: no samples")
+    return np.array(rows, dtype=float)
+
+
 def load_recording(path: Path, rest_s: float = 0.5, period_s: float = 0.002) -> Recording:
     """Read a recording made by :func:`record` (ur_rtde's file recording) onto a regular grid.
 
@@ -147,37 +186,35 @@ def load_recording(path: Path, rest_s: float = 0.5, period_s: float = 0.002) -> 
         The recording, sampled every ``period_s`` with the last sample held.
 
     Raises:
-        ValueError: a column is missing, the file is too short, or the time runs backwards.
+        ValueError: a column is missing, a row is bad, the file is too short, the time runs
+            backwards, or the arm is not in normal mode at rest.
     """
-    with path.open(newline="", encoding="utf-8") as handle:
-        reader = csv.DictReader(handle)
-        columns = ["timestamp", *FORCE_COLUMNS, "safety_mode"]
-        missing = [c for c in columns if c not in (reader.fieldnames or [])]
-        if missing:
-            raise ValueError(f"{path}: no column {missing[0]!r} (record it with `record`)")
-        rows = [[float(row[c]) for c in columns] for row in reader]
-    data = np.array(rows, dtype=float).reshape(-1, len(columns))
+    data = _read_rows(path)
     stamps = data[:, 0]
     if np.any(np.diff(stamps) < 0):
         raise ValueError(f"{path}: the timestamps run backwards")
-    keep = np.concatenate([np.diff(stamps) > 0, [True]])  # the last row of each timestamp
+    # One row per timestamp, the first: ur_rtde's recorder writes the timestamp first, so a later
+    # row of the same timestamp is the likelier to carry the next sample's force or mode.
+    keep = np.concatenate([[True], np.diff(stamps) > 0])
     stamps, wrench, mode = stamps[keep], data[keep, 1:7], data[keep, 7].astype(int)
-    if len(stamps) < 2 or stamps[-1] - stamps[0] < rest_s + 10 * period_s:
+    if stamps[-1] - stamps[0] < rest_s + 10 * period_s:
         raise ValueError(f"{path}: shorter than the {rest_s:g} s at rest plus a push")
     grid = stamps[0] + period_s * np.arange(
-        int(math.floor((stamps[-1] - stamps[0]) / period_s)) + 1
+        int(math.floor((stamps[-1] - stamps[0]) / period_s + 1e-9)) + 1
     )
     held = np.searchsorted(stamps, grid + 1e-9, side="right") - 1  # the last sample at or before
     wrench, mode = wrench[held], mode[held]
     at_rest = grid < stamps[0] + rest_s
     if np.any(mode[at_rest] != SAFETY_MODE_NORMAL):
         raise ValueError(f"{path}: the arm is not in normal mode during the first {rest_s:g} s")
+    steps = np.diff(stamps)
+    gaps = [(float(stamps[k]), float(steps[k])) for k in np.flatnonzero(steps > 1.5 * period_s)]
     return Recording(
         period_s=period_s,
         time_s=grid,
         wrench=wrench - wrench[at_rest].mean(axis=0),
         safety_mode=mode,
-        largest_gap_s=float(np.max(np.diff(stamps))),
+        gaps_s=tuple(gaps),
     )
 
 
@@ -199,29 +236,39 @@ def armed_windows(recording: Recording) -> list[Window]:
     return windows
 
 
-def pushes(recording: Recording, limits: PStopLimits) -> list[Push]:
+def pushes(recording: Recording, force_limit_n: float, latency_s: float) -> list[Push]:
     """The stretches of the recorded force past the force limit, and whether each stopped the arm.
 
     Args:
         recording: the recording.
-        limits: the stop's limits.
+        force_limit_n: the arm's force limit, N.
+        latency_s: a stop that the stream shows within this long after a push fell back below
+            the limit (and before the next push) is that push's.
 
     Returns:
         The pushes in time order.
     """
     force = np.linalg.norm(recording.wrench[:, :3], axis=1)
     normal = recording.safety_mode == SAFETY_MODE_NORMAL
-    past = np.concatenate([[False], (force > float(limits.force_n)) & normal, [False]])
+    past = np.concatenate([[False], (force > float(force_limit_n)) & normal, [False]])
     edges = np.flatnonzero(np.diff(past.astype(int)))
+    starts, ends = edges[::2], edges[1::2]
+    reach = int(round(latency_s / recording.period_s))
     found = []
-    for start, end in zip(edges[::2], edges[1::2], strict=True):
-        stopped = end < len(force) and recording.safety_mode[end] == SAFETY_MODE_PROTECTIVE_STOP
+    for k, (start, end) in enumerate(zip(starts, ends, strict=True)):
+        horizon = min(len(force), end + reach + 1)
+        if k + 1 < len(starts):
+            horizon = min(horizon, int(starts[k + 1]))
+        stops = np.flatnonzero(recording.safety_mode[end:horizon] == SAFETY_MODE_PROTECTIVE_STOP)
+        stop_at = (
+            int(end + stops[0]) if len(stops) and np.all(normal[end : end + stops[0]]) else None
+        )
         found.append(
             Push(
                 start_s=float(recording.time_s[start]),
                 past_limit_s=(end - start) * recording.period_s,
                 peak_force_n=float(force[start:end].max()),
-                stop_after_s=(end - start) * recording.period_s if stopped else None,
+                stop_after_s=None if stop_at is None else (stop_at - start) * recording.period_s,
             )
         )
     return found
@@ -229,41 +276,50 @@ def pushes(recording: Recording, limits: PStopLimits) -> list[Push]:
 
 def fit_time_constant(
     recording: Recording,
-    limits: PStopLimits,
     taus_s: np.ndarray,
+    *,
+    force_limit_n: float,
+    torque_limit_nm: float | None = None,
     debounce_s: float,
     latency_s: float,
+    jitter_s: float,
 ) -> list[TauOutcome]:
     """Replay the recorded load through the emulated stop at each time constant.
 
     A window's stop is matched when the emulation trips no more than ``latency_s`` before the
-    stream first shows the stop, and no later than that sample (the report cannot come before
-    the detection). The estimate runs on through stops and unlocks, as the emulated stop's does; the
-    debounce starts again at each unlock.
+    stream first shows the stop and no more than ``jitter_s`` after it (the report cannot come
+    before the detection, but a recorded row can lag its sample or a push's onset be held over a
+    skipped row). The estimate runs on through stops and unlocks, as the emulated stop's does;
+    the debounce starts again at each unlock.
 
     Args:
         recording: the recording.
-        limits: the stop's limits (the arm's configured force limit, and its torque limit).
         taus_s: candidate time constants, s.
+        force_limit_n: the arm's configured force limit, N.
+        torque_limit_nm: a torque limit to judge as well, Nm; None (the UR's safety system has no
+            tool-torque limit) judges the force alone.
         debounce_s: the emulated stop's debounce, s (the simulator's ``pstop_debounce_s``).
         latency_s: the longest delay allowed from the detection to the stop in the stream, s.
+        jitter_s: how far after the stream first shows the stop a trip still counts, s.
 
     Returns:
         One outcome per time constant, in the order given.
     """
     windows = armed_windows(recording)
     debounce = debounce_periods(debounce_s, recording.period_s)
+    slack = int(round(jitter_s / recording.period_s))
     outcomes = []
     for tau in np.asarray(taus_s, dtype=float).tolist():
-        over = over_limit(load_estimates(recording.wrench, tau, recording.period_s), limits)
+        estimates = load_estimates(recording.wrench, tau, recording.period_s)
+        over = over_limit(estimates, force_limit_n, torque_limit_nm)
         matched = early = missed = 0
         leads = []
         for window in windows:
             if not window.stopped:
                 early += first_trip(over[window.start : window.end], debounce) is not None
                 continue
-            # the first stopped sample is included: detection and report in the same period
-            trip = first_trip(over[window.start : window.end + 1], debounce)
+            # from the window's start to ``slack`` samples past the first stopped one
+            trip = first_trip(over[window.start : window.end + 1 + slack], debounce)
             if trip is None:
                 missed += 1
                 continue
@@ -298,21 +354,25 @@ def record(host: str, out: Path, seconds: float | None, frequency_hz: float = 50
         host: the arm's address.
         out: the CSV to write (must not exist: nothing recorded is overwritten).
         seconds: stop after this long; None records until Ctrl-C.
-        frequency_hz: the RTDE output frequency (500 on an e-Series).
+        frequency_hz: the RTDE output frequency (500 on an e-Series, 125 on a CB3).
 
     Returns:
-        How many protective stops were seen (by polling; the file has every sample).
+        How many protective stops were seen (by polling every 50 ms; the file has the samples).
 
     Raises:
         FileExistsError: ``out`` exists.
+        RuntimeError: the arm cannot be reached, or the recording is not being written.
     """
     if out.exists():
         raise FileExistsError(f"{out} exists; choose another --out (nothing is overwritten)")
     import rtde_receive  # only the recorder needs ur_rtde
 
     out.parent.mkdir(parents=True, exist_ok=True)
-    receive = rtde_receive.RTDEReceiveInterface(host, frequency_hz, RECORDED_VARIABLES)
-    stops, was_stopped = 0, False
+    try:
+        receive = rtde_receive.RTDEReceiveInterface(host, frequency_hz, RECORDED_VARIABLES)
+    except RuntimeError as exc:
+        raise RuntimeError(f"cannot read the arm at {host}: {exc}") from None
+    stops, was_stopped, checked = 0, False, False
     try:
         receive.startFileRecording(str(out), RECORDED_VARIABLES)
         start = time.monotonic()
@@ -324,6 +384,10 @@ def record(host: str, out: Path, seconds: float | None, frequency_hz: float = 50
                 stops += 1
                 print(f"protective stop {stops}: unlock it on the pendant, then push again")
             was_stopped = stopped
+            if not checked and time.monotonic() - start > 1.0:
+                checked = True
+                if not out.exists() or out.stat().st_size == 0:
+                    raise RuntimeError(f"ur_rtde is not writing {out}")
             time.sleep(0.05)
     except KeyboardInterrupt:
         pass
@@ -333,41 +397,88 @@ def record(host: str, out: Path, seconds: float | None, frequency_hz: float = 50
     return stops
 
 
+def _positive(text: str) -> float:
+    """An argparse type: a number above 0."""
+    value = float(text)
+    if not value > 0:
+        raise argparse.ArgumentTypeError(f"must be above 0, got {text}")
+    return value
+
+
+def _non_negative(text: str) -> float:
+    """An argparse type: a number of 0 or more."""
+    value = float(text)
+    if not value >= 0:
+        raise argparse.ArgumentTypeError(f"must be 0 or more, got {text}")
+    return value
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     verbs = parser.add_subparsers(dest="verb", required=True)
     rec = verbs.add_parser("record", help="record pushes on the arm (read-only)")
     rec.add_argument("--host", required=True, help="the arm's IP address")
     rec.add_argument("--out", type=Path, required=True, help="CSV to write (must not exist)")
-    rec.add_argument("--seconds", type=float, default=None, help="stop after this long")
+    rec.add_argument("--seconds", type=_positive, default=None, help="stop after this long")
+    rec.add_argument("--frequency-hz", type=_positive, default=500.0, help="125 on a CB3")
     fit = verbs.add_parser("fit", help="fit the load time constant to a recording")
     fit.add_argument("recording", type=Path)
-    fit.add_argument("--force-limit-n", type=float, default=60.0, help="the arm's force limit")
-    fit.add_argument("--torque-limit-nm", type=float, default=10.0)
-    fit.add_argument("--debounce-s", type=float, default=0.01, help="the simulator's debounce")
+    fit.add_argument("--force-limit-n", type=_positive, default=60.0, help="the arm's limit")
+    fit.add_argument(
+        "--torque-limit-nm",
+        type=_positive,
+        default=None,
+        help="judge a torque limit too (the UR has none for the tool; default: force alone)",
+    )
+    fit.add_argument(
+        "--debounce-s", type=_non_negative, default=0.01, help="the simulator's debounce"
+    )
     fit.add_argument(
         "--latency-s",
-        type=float,
+        type=_non_negative,
         default=0.03,
         help="longest delay from detection to the stop showing in the stream",
     )
-    fit.add_argument("--rest-s", type=float, default=0.5, help="the first seconds at rest")
-    fit.add_argument("--tau-max-s", type=float, default=0.5)
-    fit.add_argument("--tau-step-s", type=float, default=0.005)
+    fit.add_argument(
+        "--jitter-s",
+        type=_non_negative,
+        default=0.004,
+        help="how far after the stream shows the stop a trip still counts (recording jitter)",
+    )
+    fit.add_argument("--rest-s", type=_positive, default=0.5, help="the first seconds at rest")
+    fit.add_argument("--tau-max-s", type=_positive, default=0.5)
+    fit.add_argument("--tau-step-s", type=_positive, default=0.005)
     return parser
 
 
+def _gap_warnings(recording: Recording, found: list[Push], latency_s: float) -> list[str]:
+    """Gaps in the recording just before a stop or at a push's onset, where they bias the fit."""
+    times = [(p.start_s, "the onset of the push") for p in found]
+    times += [
+        (float(recording.time_s[w.end]), "the stop") for w in armed_windows(recording) if w.stopped
+    ]
+    warnings = []
+    for at, what in sorted(times):
+        for gap_start, length in recording.gaps_s:
+            if gap_start - latency_s <= at <= gap_start + length + latency_s:
+                warnings.append(
+                    f"warning: {1000 * length:.0f} ms without a sample at {gap_start:.3f} s, "
+                    f"next to {what} at {at:.3f} s"
+                )
+                break
+    return warnings
+
+
 def _fit_report(args: argparse.Namespace) -> int:
-    """Print the windows, the table of time constants and the consistent range."""
-    limits = PStopLimits(force_n=args.force_limit_n, torque_nm=args.torque_limit_nm)
+    """Print the pushes, the table of time constants and the consistent range."""
     recording = load_recording(args.recording, rest_s=args.rest_s)
     windows = armed_windows(recording)
-    found = pushes(recording, limits)
+    found = pushes(recording, args.force_limit_n, args.latency_s)
     print(
         f"{args.recording}: {recording.time_s[-1] - recording.time_s[0]:.1f} s, "
         f"{len(windows)} armed stretches, {sum(w.stopped for w in windows)} protective stops, "
-        f"{len(found)} pushes past {limits.force_n:g} N; "
-        f"longest gap between samples {1000 * recording.largest_gap_s:.0f} ms"
+        f"{len(found)} pushes past {args.force_limit_n:g} N; {len(recording.gaps_s)} gaps "
+        f"between samples, the longest {1000 * recording.largest_gap_s:.0f} ms"
     )
     for k, push in enumerate(found):
         end = "passed" if push.stop_after_s is None else "protective stop"
@@ -375,8 +486,18 @@ def _fit_report(args: argparse.Namespace) -> int:
             f"  push {k}: at {push.start_s:.2f} s, {1000 * push.past_limit_s:.0f} ms past the "
             f"limit, peak {push.peak_force_n:.0f} N, {end}"
         )
+    for warning in _gap_warnings(recording, found, args.latency_s):
+        print(warning)
     taus = np.arange(0.0, args.tau_max_s + 1e-9, args.tau_step_s)
-    outcomes = fit_time_constant(recording, limits, taus, args.debounce_s, args.latency_s)
+    outcomes = fit_time_constant(
+        recording,
+        taus,
+        force_limit_n=args.force_limit_n,
+        torque_limit_nm=args.torque_limit_nm,
+        debounce_s=args.debounce_s,
+        latency_s=args.latency_s,
+        jitter_s=args.jitter_s,
+    )
     print("tau_s  matched  early  missed")
     for o in outcomes:
         print(f"{o.tau_s:5.3f}  {o.matched:7d}  {o.early:5d}  {o.missed:6d}")
@@ -386,7 +507,10 @@ def _fit_report(args: argparse.Namespace) -> int:
         return 1
     gaps = [o.tau_s for o in outcomes if span[0] <= o.tau_s <= span[1] and not o.consistent]
     note = f" (not at {', '.join(f'{t:.3f}' for t in gaps)})" if gaps else ""
-    print(f"consistent: pstop_load_time_constant_s from {span[0]:.3f} to {span[1]:.3f} s{note}")
+    print(
+        f"consistent: pstop_load_time_constant_s from {span[0]:.3f} to {span[1]:.3f} s{note}, "
+        f"with pstop_debounce_s {args.debounce_s:g}"
+    )
     return 0
 
 
@@ -395,12 +519,12 @@ def main(argv: list[str] | None = None) -> None:
     args = _parser().parse_args(argv)
     try:
         if args.verb == "record":
-            stops = record(args.host, args.out, args.seconds)
+            stops = record(args.host, args.out, args.seconds, args.frequency_hz)
             print(f"{stops} protective stops recorded in {args.out}")
             return
         raise SystemExit(_fit_report(args))
-    except (FileExistsError, ValueError) as err:
-        print(f"error: {err}")
+    except (OSError, RuntimeError, ValueError) as err:
+        print(f"error: {err}", file=sys.stderr)
         raise SystemExit(2) from None
 
 

@@ -116,11 +116,13 @@ class TimedPushes:
         times_s: (start, length) of each push in controller time, s.
         force_n: each push's force, N, along ``direction``.
         direction: the push's unit direction in the base frame (default -x).
+        torque_nm: a torque about the base frame's z axis during each push, Nm.
     """
 
     times_s: tuple[tuple[float, float], ...]
     force_n: float = 90.0
     direction: tuple[float, float, float] = (-1.0, 0.0, 0.0)
+    torque_nm: float = 0.0
 
     def __call__(self, tcp_pose: np.ndarray, t: float) -> np.ndarray:
         """Wrench on the tool at controller time ``t`` (the pose is unused).
@@ -130,8 +132,9 @@ class TimedPushes:
             t: controller time, s.
 
         Returns:
-            ``force_n`` along ``direction`` during a push, else zero; no torque.
+            ``force_n`` along ``direction`` and ``torque_nm`` about z during a push, else zero.
         """
-        on = any(start <= t < start + length for start, length in self.times_s)
-        force = self.force_n * np.asarray(self.direction, dtype=float) if on else np.zeros(3)
-        return np.concatenate([force, np.zeros(3)])
+        if not any(start <= t < start + length for start, length in self.times_s):
+            return np.zeros(6)
+        force = self.force_n * np.asarray(self.direction, dtype=float)
+        return np.concatenate([force, [0.0, 0.0, self.torque_nm]])
