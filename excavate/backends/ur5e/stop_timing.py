@@ -18,8 +18,7 @@ polls the latest sample on the PC's clock, so a row can repeat a sample or skip 
 one row per timestamp, holds the last over a gap, and warns of gaps next to a stop or a push's
 onset. ``fit`` replays the recorded load through the emulated stop for each candidate time
 constant and keeps those that trip where the arm did (within the recording's jitter) and let
-pass what it let pass. What is fitted is the lag from the wrist sensor's reading of the force to
-the stop, which is what the simulator's stop reads; the real safety system judges the joints'
+pass what it let pass. What is fitted is the lag from ``actual_TCP_force`` (the controller's reading of the tool's load) to the stop, which the simulator's stop applies to the tool's load; the real safety system judges the joints'
 torques, so pushes in the scoop's working directions are the ones that carry over, and it has no
 tool-torque limit, so the fit judges the force alone unless ``--torque-limit-nm`` is given.
 """
@@ -446,6 +445,9 @@ def _parser() -> argparse.ArgumentParser:
         help="how far after the stream shows the stop a trip still counts (recording jitter)",
     )
     fit.add_argument("--rest-s", type=_positive, default=0.5, help="the first seconds at rest")
+    fit.add_argument(
+        "--period-s", type=_positive, default=0.002, help="the stream's period (0.008 on a CB3)"
+    )
     fit.add_argument("--tau-max-s", type=_positive, default=0.5)
     fit.add_argument("--tau-step-s", type=_positive, default=0.005)
     return parser
@@ -471,7 +473,7 @@ def _gap_warnings(recording: Recording, found: list[Push], latency_s: float) -> 
 
 def _fit_report(args: argparse.Namespace) -> int:
     """Print the pushes, the table of time constants and the consistent range."""
-    recording = load_recording(args.recording, rest_s=args.rest_s)
+    recording = load_recording(args.recording, rest_s=args.rest_s, period_s=args.period_s)
     windows = armed_windows(recording)
     found = pushes(recording, args.force_limit_n, args.latency_s)
     print(
