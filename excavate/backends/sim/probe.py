@@ -60,6 +60,7 @@ from pathlib import Path
 
 import numpy as np
 
+from excavate.argtypes import positive_float
 from excavate.backends.base import ScoopSetup
 from excavate.config.experiment import (
     PAPER_BEST_PRIMITIVES,
@@ -415,7 +416,7 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument("--pds-only", action="store_true", help="skip the primitives' push")
     parser.add_argument(
         "--speed-scale",
-        type=_positive,
+        type=positive_float,
         nargs="+",
         default=[1.0],
         help="push at these multiples of the paper's speeds (and of the primitives' frequencies)",
@@ -453,17 +454,17 @@ def _parser() -> argparse.ArgumentParser:
     instead = parser.add_mutually_exclusive_group()
     instead.add_argument(
         "--creep-n",
-        type=_positive,
+        type=positive_float,
         nargs="+",
         default=None,
         help="instead of the pushes: push the blade along the penetration with these forces",
     )
     parser.add_argument(
-        "--creep-s", type=_positive, default=3.0, help="how long each creep push lasts (s)"
+        "--creep-s", type=positive_float, default=3.0, help="how long each creep push lasts (s)"
     )
     parser.add_argument(
         "--creep-swivel",
-        type=_positive,
+        type=positive_float,
         nargs="*",
         default=None,
         metavar="HZ",
@@ -472,7 +473,7 @@ def _parser() -> argparse.ArgumentParser:
     )
     instead.add_argument(
         "--hold-s",
-        type=_positive,
+        type=positive_float,
         default=None,
         help="instead of the pushes: penetrate (PDS), then hold the pose this long",
     )
@@ -626,14 +627,6 @@ def _creep_swings(frequencies_hz: list[float] | None) -> tuple[PrimitivesConfig 
     return (None,) + tuple(
         PAPER_BEST_PRIMITIVES.model_copy(update={"swivel_frequency_hz": f}) for f in hz
     )
-
-
-def _positive(text: str) -> float:
-    """An argparse type: a number above 0."""
-    value = float(text)
-    if not value > 0.0:
-        raise argparse.ArgumentTypeError(f"must be above 0, got {text}")
-    return value
 
 
 def _pushes(pds_only: bool, scales: list[float]) -> list[tuple[bool, float]]:

@@ -35,6 +35,7 @@ from pathlib import Path
 
 import numpy as np
 
+from excavate.argtypes import non_negative_float, positive_float
 from excavate.protective_stop import debounce_periods, first_trip, load_estimates, over_limit
 
 __all__ = [
@@ -396,60 +397,47 @@ def record(host: str, out: Path, seconds: float | None, frequency_hz: float = 50
     return stops
 
 
-def _positive(text: str) -> float:
-    """An argparse type: a number above 0."""
-    value = float(text)
-    if not value > 0:
-        raise argparse.ArgumentTypeError(f"must be above 0, got {text}")
-    return value
-
-
-def _non_negative(text: str) -> float:
-    """An argparse type: a number of 0 or more."""
-    value = float(text)
-    if not value >= 0:
-        raise argparse.ArgumentTypeError(f"must be 0 or more, got {text}")
-    return value
-
-
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     verbs = parser.add_subparsers(dest="verb", required=True)
     rec = verbs.add_parser("record", help="record pushes on the arm (read-only)")
     rec.add_argument("--host", required=True, help="the arm's IP address")
     rec.add_argument("--out", type=Path, required=True, help="CSV to write (must not exist)")
-    rec.add_argument("--seconds", type=_positive, default=None, help="stop after this long")
-    rec.add_argument("--frequency-hz", type=_positive, default=500.0, help="125 on a CB3")
+    rec.add_argument("--seconds", type=positive_float, default=None, help="stop after this long")
+    rec.add_argument("--frequency-hz", type=positive_float, default=500.0, help="125 on a CB3")
     fit = verbs.add_parser("fit", help="fit the load time constant to a recording")
     fit.add_argument("recording", type=Path)
-    fit.add_argument("--force-limit-n", type=_positive, default=60.0, help="the arm's limit")
+    fit.add_argument("--force-limit-n", type=positive_float, default=60.0, help="the arm's limit")
     fit.add_argument(
         "--torque-limit-nm",
-        type=_positive,
+        type=positive_float,
         default=None,
         help="judge a torque limit too (the UR has none for the tool; default: force alone)",
     )
     fit.add_argument(
-        "--debounce-s", type=_non_negative, default=0.01, help="the simulator's debounce"
+        "--debounce-s", type=non_negative_float, default=0.01, help="the simulator's debounce"
     )
     fit.add_argument(
         "--latency-s",
-        type=_non_negative,
+        type=non_negative_float,
         default=0.03,
         help="longest delay from detection to the stop showing in the stream",
     )
     fit.add_argument(
         "--jitter-s",
-        type=_non_negative,
+        type=non_negative_float,
         default=0.004,
         help="how far after the stream shows the stop a trip still counts (recording jitter)",
     )
-    fit.add_argument("--rest-s", type=_positive, default=0.5, help="the first seconds at rest")
+    fit.add_argument("--rest-s", type=positive_float, default=0.5, help="the first seconds at rest")
     fit.add_argument(
-        "--period-s", type=_positive, default=0.002, help="the stream's period (0.008 on a CB3)"
+        "--period-s",
+        type=positive_float,
+        default=0.002,
+        help="the stream's period (0.008 on a CB3)",
     )
-    fit.add_argument("--tau-max-s", type=_positive, default=0.5)
-    fit.add_argument("--tau-step-s", type=_positive, default=0.005)
+    fit.add_argument("--tau-max-s", type=positive_float, default=0.5)
+    fit.add_argument("--tau-step-s", type=positive_float, default=0.005)
     return parser
 
 
