@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 
 __all__ = ["positive_float", "non_negative_float"]
 
@@ -17,11 +18,12 @@ def positive_float(text: str) -> float:
         The number.
 
     Raises:
-        argparse.ArgumentTypeError: it is not above 0 (argparse exits 2 with the message).
+        argparse.ArgumentTypeError: it is not a finite number above 0 (argparse exits 2 with
+            the message).
     """
     value = float(text)
-    if not value > 0.0:
-        raise argparse.ArgumentTypeError(f"must be above 0, got {text}")
+    if not (value > 0.0 and math.isfinite(value)):
+        raise argparse.ArgumentTypeError(f"must be a finite number above 0, got {text}")
     return value
 
 
@@ -35,9 +37,9 @@ def non_negative_float(text: str) -> float:
         The number.
 
     Raises:
-        argparse.ArgumentTypeError: it is below 0 or not a number.
+        argparse.ArgumentTypeError: it is below 0, infinite or not a number.
     """
     value = float(text)
-    if not value >= 0.0:
-        raise argparse.ArgumentTypeError(f"must be 0 or more, got {text}")
+    if not (value >= 0.0 and math.isfinite(value)):
+        raise argparse.ArgumentTypeError(f"must be a finite number of 0 or more, got {text}")
     return value

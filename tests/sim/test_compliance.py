@@ -85,7 +85,7 @@ def test_a_pstop_holds_the_motors_so_the_gears_keep_the_load(make_backend):
     press = press_on_a_rigid_plate(backend, 0.001)
     assert press.pstop_index is not None
     at_stop = float(press.loads_n[press.pstop_index])
-    assert at_stop > 30  # the stop's load estimate lags the load (safety.py)
+    assert at_stop > 30  # the stop's load estimate lags the load (protective_stop.py)
     after = press.loads_n[press.pstop_index :]
     # A dip as the hold drops the servo's tracking error, then a steady press within 10 ms that
     # keeps most of the load (about 42 of 66 N at the default 20 ms lag of the stop's estimate).

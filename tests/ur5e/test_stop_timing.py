@@ -8,6 +8,7 @@ the stream, and the fit must recover the time constant from it.
 from __future__ import annotations
 
 import math
+import threading
 import time
 from pathlib import Path
 
@@ -139,8 +140,9 @@ def test_bad_recordings_and_an_existing_output_are_refused(tmp_path, capsys):
     header = ",".join(["timestamp", *FORCE_COLUMNS, "safety_mode"])
     for text, message in [
         (header + "\n", "no samples"),  # a recording stopped at once
-        (header + "\n0.0,0,0,0,0,0,0,1\n0.002,0,0\n", "rec.csv:3: 3 fields, 8 numbers expected"),
-        (header + "\n0.0,0,0,0,0,0,0,x\n", "rec.csv:2: 8 fields"),
+        (header + "\n0.0,0,0,0,0,0,0,1\n0.002,0,0\n", "rec.csv:3: 3 fields, 8 expected"),
+        (header + "\n0.0,0,0,0,0,0,0,x\n", "rec.csv:2: a field is not a number"),
+        (header + "\n0.0,0,0,nan,0,0,0,1\n", "rec.csv:2: a field is not finite"),
     ]:
         path.write_text(text, encoding="utf-8")
         with pytest.raises(SystemExit) as exit_info:
@@ -154,7 +156,11 @@ def test_bad_recordings_and_an_existing_output_are_refused(tmp_path, capsys):
     with pytest.raises(SystemExit) as exit_info:
         main(["fit", str(path), "--tau-step-s", "0"])
     assert exit_info.value.code == 2
-    assert "must be above 0, got 0" in capsys.readouterr().err
+    assert "must be a finite number above 0, got 0" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as exit_info:
+        main(["fit", str(path), "--jitter-s", "inf"])
+    assert exit_info.value.code == 2
+    assert "must be a finite number of 0 or more, got inf" in capsys.readouterr().err
 
 
 def test_the_fit_judges_the_force_alone_unless_a_torque_limit_is_given(tmp_path):
@@ -199,6 +205,13 @@ def test_a_gap_next_to_a_stop_is_warned_of(tmp_path, capsys):
     printed = capsys.readouterr().out
     assert "1 gaps between samples, the longest 16 ms" in printed
     assert "warning: 16 ms without a sample at 1.316 s, next to the stop at 1.332 s" in printed
+    # one skipped sample is within the fit's jitter: no warning
+    keep = np.abs(t - 1.330) > 1e-9
+    write_recording(path, t[keep], fx[keep], np.where(t >= 1.332 - 1e-9, 3, 1)[keep])
+    with pytest.raises(SystemExit):
+        main(["fit", str(path)])
+    printed = capsys.readouterr().out
+    assert "1 gaps between samples, the longest 4 ms" in printed and "warning" not in printed
 
 
 def test_the_fit_command_prints_the_range_and_the_stretches(tmp_path, capsys):
@@ -273,3 +286,37 @@ def test_the_hardware_backend_judges_the_torque_at_once_whatever_the_lag(start_s
         lambda brief, held: TimedPushes(((brief, 0.08),), force_n=0.0, torque_nm=12.0),
     )
     assert brief <= stopped_at <= brief + 0.08
+
+
+def test_record_stops_with_an_error_when_the_link_drops_and_keeps_what_came(start_server, tmp_path):
+    robot = start_server()
+    out = tmp_path / "pushes.csv"
+    threading.Timer(1.0, robot.drop_connections).start()
+    with pytest.raises(RuntimeError, match="lost the link to the arm"):
+        record(robot.host, out, seconds=10.0)
+    assert len(out.read_text(encoding="utf-8").splitlines()) > 100  # about 1 s at 500 Hz
+
+
+def test_the_software_stop_s_judged_load_force_lagged_torque_at_once(host):
+    """The ur5e backend's judged load (no arm needed): at 0 the reading itself; with a lag the
+    force follows over the controller time between new samples, the torque is the reading's, a
+    non-finite reading is judged as it is, and a clock that runs backwards starts the lag again."""
+    config = experiment_dict(host)["backend"]
+    instant = UR5eBackend(UR5eBackendConfig(**config), PStopLimits())
+    reading = np.array([70.0, 0.0, 0.0, 0.0, 0.0, 11.0])
+    assert instant._follow_load(1.0, reading) is reading
+
+    lagged = UR5eBackend(
+        UR5eBackendConfig(**{**config, "pstop_load_time_constant_s": 0.1}), PStopLimits()
+    )
+    first = lagged._follow_load(1.000, reading)
+    assert first[0] == pytest.approx(70.0 * (1 - math.exp(-0.002 / 0.1)))  # one period
+    assert first[5] == 11.0  # the torque at once
+    again = lagged._follow_load(1.000, reading)  # the same sample read again: no step
+    np.testing.assert_array_equal(again, first)
+    later = lagged._follow_load(1.100, reading)  # 0.1 s on: one time constant closer
+    assert later[0] == pytest.approx(70.0 - (70.0 - first[0]) * math.exp(-1.0))
+    broken = np.array([np.nan, 0.0, 0.0, 0.0, 0.0, 0.0])
+    assert lagged._follow_load(1.102, broken) is broken
+    restarted = lagged._follow_load(0.5, np.zeros(6))  # the controller's clock restarted
+    assert restarted[0] == pytest.approx(later[0] * math.exp(-0.002 / 0.1))

@@ -407,6 +407,8 @@ class UR5eBackend(Backend):
         tau = self.config.pstop_load_time_constant_s
         if tau == 0 or not np.all(np.isfinite(wrench)):
             return wrench
+        if self._load_estimate_t is not None and timestamp < self._load_estimate_t:
+            self._load_estimate_t = None  # the controller's clock restarted: start again
         if self._load_estimate_t is None or timestamp > self._load_estimate_t:
             dt = (
                 self.control_period_s

@@ -10,17 +10,18 @@ on the arm (``docs/hardware.md``, "Measuring the protective stop's timing")::
     python -m excavate.backends.ur5e.stop_timing record --host 192.168.1.10 --out pushes.csv
     python -m excavate.backends.ur5e.stop_timing fit pushes.csv
 
-``record`` only reads the arm: it opens ur_rtde's receive interface (never the control
-interface, so it cannot move the arm) and writes ``timestamp``, ``actual_TCP_force`` and
-``safety_mode`` to a CSV with ur_rtde's own file recording while an operator pushes on the scoop's
-tip, briefly and steadily, past the limit, unlocking each stop on the pendant. That recorder
-polls the latest sample on the PC's clock, so a row can repeat a sample or skip one: ``fit`` keeps
-one row per timestamp, holds the last over a gap, and warns of gaps next to a stop or a push's
-onset. ``fit`` replays the recorded load through the emulated stop for each candidate time
-constant and keeps those that trip where the arm did (within the recording's jitter) and let
-pass what it let pass. What is fitted is the lag from ``actual_TCP_force`` (the controller's reading of the tool's load) to the stop, which the simulator's stop applies to the tool's load; the real safety system judges the joints'
-torques, so pushes in the scoop's working directions are the ones that carry over, and it has no
-tool-torque limit, so the fit judges the force alone unless ``--torque-limit-nm`` is given.
+``record`` only reads the arm: it opens ur_rtde's receive interface (never the control interface,
+so it cannot move the arm) and writes ``timestamp``, ``actual_TCP_force`` and ``safety_mode`` to a
+CSV with ur_rtde's own file recording while an operator pushes on the scoop's tip, briefly and
+steadily, past the limit, unlocking each stop on the pendant. That recorder polls the latest sample
+on the PC's clock, so a row can repeat a sample or skip one: ``fit`` keeps one row per timestamp,
+holds the last over a gap, and warns of gaps next to a stop or a push's onset. ``fit`` replays the
+recorded load through the emulated stop for each candidate time constant and keeps those that trip
+where the arm did (within the recording's jitter) and let pass what it let pass. What is fitted is
+the lag from ``actual_TCP_force`` (the controller's reading of the tool's load) to the stop, which
+the simulator's stop applies to the tool's load; the real safety system judges the joints' torques,
+so pushes in the scoop's working directions are the ones that carry over, and it has no tool-torque
+limit, so the fit judges the force alone unless ``--torque-limit-nm`` is given.
 """
 
 from __future__ import annotations
@@ -109,7 +110,8 @@ class Push:
         past_limit_s: how long it stayed past the limit (until it fell back or the arm stopped), s.
         peak_force_n: the largest force norm in that time, N.
         stop_after_s: how long after ``start_s`` the stream showed a protective stop, s, if it did
-            while the force was past the limit; None if the push passed.
+            while the force was past the limit or within the latency after it fell back
+            (:func:`pushes`); None if the push passed.
     """
 
     start_s: float
@@ -163,12 +165,15 @@ def _read_rows(path: Path) -> np.ndarray:
         for line, row in enumerate(reader, start=2):
             if not row:
                 continue
+            if len(row) < len(header):
+                raise ValueError(f"{path}:{line}: {len(row)} fields, {len(header)} expected")
             try:
-                rows.append([float(row[k]) for k in where])
-            except (IndexError, ValueError):
-                raise ValueError(
-                    f"{path}:{line}: {len(row)} fields, {len(header)} numbers expected"
-                ) from None
+                values = [float(row[k]) for k in where]
+            except ValueError:
+                raise ValueError(f"{path}:{line}: a field is not a number") from None
+            if not all(math.isfinite(v) for v in values):
+                raise ValueError(f"{path}:{line}: a field is not finite")
+            rows.append(values)
     if not rows:
         raise ValueError(f"{path}: no samples")
     return np.array(rows, dtype=float)
@@ -307,7 +312,7 @@ def fit_time_constant(
     """
     windows = armed_windows(recording)
     debounce = debounce_periods(debounce_s, recording.period_s)
-    slack = int(round(jitter_s / recording.period_s))
+    slack = int(math.ceil(jitter_s / recording.period_s - 1e-9))
     outcomes = []
     for tau in np.asarray(taus_s, dtype=float).tolist():
         estimates = load_estimates(recording.wrench, tau, recording.period_s)
@@ -372,22 +377,27 @@ def record(host: str, out: Path, seconds: float | None, frequency_hz: float = 50
         receive = rtde_receive.RTDEReceiveInterface(host, frequency_hz, RECORDED_VARIABLES)
     except RuntimeError as exc:
         raise RuntimeError(f"cannot read the arm at {host}: {exc}") from None
-    stops, was_stopped, checked = 0, False, False
+    stops, was_stopped = 0, False
     try:
         receive.startFileRecording(str(out), RECORDED_VARIABLES)
         start = time.monotonic()
+        size, size_checked_at = _file_size(out), start
         print(f"recording to {out}: leave the scoop untouched for the first second, then push")
         print("(Ctrl-C ends the recording)")
         while seconds is None or time.monotonic() - start < seconds:
+            if not receive.isConnected():
+                raise RuntimeError(f"lost the link to the arm at {host}; {out} has what came")
             stopped = receive.getSafetyMode() == SAFETY_MODE_PROTECTIVE_STOP
             if stopped and not was_stopped:
                 stops += 1
                 print(f"protective stop {stops}: unlock it on the pendant, then push again")
             was_stopped = stopped
-            if not checked and time.monotonic() - start > 1.0:
-                checked = True
-                if not out.exists() or out.stat().st_size == 0:
-                    raise RuntimeError(f"ur_rtde is not writing {out}")
+            now = time.monotonic()
+            if now - size_checked_at > 2.0:  # ur_rtde writes the samples as they come
+                grown = _file_size(out)
+                if grown <= size:
+                    raise RuntimeError(f"ur_rtde wrote nothing to {out} for 2 s")
+                size, size_checked_at = grown, now
             time.sleep(0.05)
     except KeyboardInterrupt:
         pass
@@ -395,6 +405,11 @@ def record(host: str, out: Path, seconds: float | None, frequency_hz: float = 50
         receive.stopFileRecording()
         receive.disconnect()
     return stops
+
+
+def _file_size(path: Path) -> int:
+    """The file's size in bytes, 0 if it does not exist (yet)."""
+    return path.stat().st_size if path.exists() else 0
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -441,8 +456,11 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _gap_warnings(recording: Recording, found: list[Push], latency_s: float) -> list[str]:
-    """Gaps in the recording just before a stop or at a push's onset, where they bias the fit."""
+def _gap_warnings(
+    recording: Recording, found: list[Push], latency_s: float, jitter_s: float
+) -> list[str]:
+    """Gaps longer than the fit's jitter allows, just before a stop or at a push's onset, where
+    they can bias the fit (a single skipped sample is within the jitter)."""
     times = [(p.start_s, "the onset of the push") for p in found]
     times += [
         (float(recording.time_s[w.end]), "the stop") for w in armed_windows(recording) if w.stopped
@@ -450,6 +468,8 @@ def _gap_warnings(recording: Recording, found: list[Push], latency_s: float) -> 
     warnings = []
     for at, what in sorted(times):
         for gap_start, length in recording.gaps_s:
+            if length <= recording.period_s + jitter_s + 1e-9:
+                continue
             if gap_start - latency_s <= at <= gap_start + length + latency_s:
                 warnings.append(
                     f"warning: {1000 * length:.0f} ms without a sample at {gap_start:.3f} s, "
@@ -476,7 +496,7 @@ def _fit_report(args: argparse.Namespace) -> int:
             f"  push {k}: at {push.start_s:.2f} s, {1000 * push.past_limit_s:.0f} ms past the "
             f"limit, peak {push.peak_force_n:.0f} N, {end}"
         )
-    for warning in _gap_warnings(recording, found, args.latency_s):
+    for warning in _gap_warnings(recording, found, args.latency_s, args.jitter_s):
         print(warning)
     taus = np.arange(0.0, args.tau_max_s + 1e-9, args.tau_step_s)
     outcomes = fit_time_constant(
