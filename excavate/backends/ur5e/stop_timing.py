@@ -223,6 +223,12 @@ def load_recording(path: Path, rest_s: float = 0.5, period_s: float = 0.002) -> 
     )
 
 
+def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
+    """(start, end) of each run of True in ``mask``, end one past its last index."""
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], mask.astype(int), [0]])))
+    return [(int(a), int(b)) for a, b in zip(edges[::2], edges[1::2], strict=True)]
+
+
 def armed_windows(recording: Recording) -> list[Window]:
     """The stretches of normal mode, each with how it ended.
 
@@ -232,13 +238,13 @@ def armed_windows(recording: Recording) -> list[Window]:
     Returns:
         The windows in time order.
     """
-    normal = recording.safety_mode == SAFETY_MODE_NORMAL
-    edges = np.flatnonzero(np.diff(np.concatenate([[0], normal.astype(int), [0]])))
-    windows = []
-    for start, end in zip(edges[::2], edges[1::2], strict=True):
-        stopped = end < len(normal) and recording.safety_mode[end] == SAFETY_MODE_PROTECTIVE_STOP
-        windows.append(Window(start=int(start), end=int(end), stopped=bool(stopped)))
-    return windows
+    mode = recording.safety_mode
+    return [
+        Window(
+            start, end, stopped=bool(end < len(mode) and mode[end] == SAFETY_MODE_PROTECTIVE_STOP)
+        )
+        for start, end in _runs(mode == SAFETY_MODE_NORMAL)
+    ]
 
 
 def pushes(recording: Recording, force_limit_n: float, latency_s: float) -> list[Push]:
@@ -255,15 +261,13 @@ def pushes(recording: Recording, force_limit_n: float, latency_s: float) -> list
     """
     force = np.linalg.norm(recording.wrench[:, :3], axis=1)
     normal = recording.safety_mode == SAFETY_MODE_NORMAL
-    past = np.concatenate([[False], (force > float(force_limit_n)) & normal, [False]])
-    edges = np.flatnonzero(np.diff(past.astype(int)))
-    starts, ends = edges[::2], edges[1::2]
+    runs = _runs((force > float(force_limit_n)) & normal)
     reach = int(round(latency_s / recording.period_s))
     found = []
-    for k, (start, end) in enumerate(zip(starts, ends, strict=True)):
+    for k, (start, end) in enumerate(runs):
         horizon = min(len(force), end + reach + 1)
-        if k + 1 < len(starts):
-            horizon = min(horizon, int(starts[k + 1]))
+        if k + 1 < len(runs):
+            horizon = min(horizon, runs[k + 1][0])
         stops = np.flatnonzero(recording.safety_mode[end:horizon] == SAFETY_MODE_PROTECTIVE_STOP)
         stop_at = (
             int(end + stops[0]) if len(stops) and np.all(normal[end : end + stops[0]]) else None
@@ -457,14 +461,16 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def _gap_warnings(
-    recording: Recording, found: list[Push], latency_s: float, jitter_s: float
+    recording: Recording,
+    windows: list[Window],
+    found: list[Push],
+    latency_s: float,
+    jitter_s: float,
 ) -> list[str]:
     """Gaps longer than the fit's jitter allows, just before a stop or at a push's onset, where
     they can bias the fit (a single skipped sample is within the jitter)."""
     times = [(p.start_s, "the onset of the push") for p in found]
-    times += [
-        (float(recording.time_s[w.end]), "the stop") for w in armed_windows(recording) if w.stopped
-    ]
+    times += [(float(recording.time_s[w.end]), "the stop") for w in windows if w.stopped]
     warnings = []
     for at, what in sorted(times):
         for gap_start, length in recording.gaps_s:
@@ -496,7 +502,7 @@ def _fit_report(args: argparse.Namespace) -> int:
             f"  push {k}: at {push.start_s:.2f} s, {1000 * push.past_limit_s:.0f} ms past the "
             f"limit, peak {push.peak_force_n:.0f} N, {end}"
         )
-    for warning in _gap_warnings(recording, found, args.latency_s, args.jitter_s):
+    for warning in _gap_warnings(recording, windows, found, args.latency_s, args.jitter_s):
         print(warning)
     taus = np.arange(0.0, args.tau_max_s + 1e-9, args.tau_step_s)
     outcomes = fit_time_constant(
