@@ -37,12 +37,15 @@ TAUS_S = np.arange(0.0, 0.3001, 0.005)
 FIT = {"force_limit_n": 60.0, "debounce_s": 0.01, "latency_s": 0.03, "jitter_s": 0.004}
 
 
-def write_recording(path: Path, time_s, fx_n, mode) -> None:
-    """A recording in ur_rtde's file format (the columns `record` writes)."""
+def write_recording(path: Path, time_s, fx_n, mode, tz_nm=None) -> None:
+    """A recording in ur_rtde's file format (the columns `record` writes): a force along x and,
+    if given, a torque about z; the other components 0."""
+    tz_nm = np.zeros(len(time_s)) if tz_nm is None else tz_nm
     header = ["timestamp", *FORCE_COLUMNS, "safety_mode"]
     lines = [",".join(header)]
-    for t, fx, m in zip(time_s, fx_n, mode, strict=True):
-        lines.append(",".join([f"{t:.6f}", f"{fx:.6f}", *["0.000000"] * 5, str(int(m))]))
+    for t, fx, tz, m in zip(time_s, fx_n, tz_nm, mode, strict=True):
+        zeros = ["0.000000"] * 4
+        lines.append(",".join([f"{t:.6f}", f"{fx:.6f}", *zeros, f"{tz:.6f}", str(int(m))]))
     path.write_text("\n".join(lines) + "\n", encoding="utf-8")
 
 
@@ -169,12 +172,8 @@ def test_the_fit_judges_the_force_alone_unless_a_torque_limit_is_given(tmp_path)
     t = np.arange(0.0, 2.0, 0.002)
     fx = np.where((t >= 0.7) & (t < 1.0), 50.0, 0.0) + np.where(t >= 1.2, 80.0, 0.0)
     path = tmp_path / "rec.csv"
-    lines = [",".join(["timestamp", *FORCE_COLUMNS, "safety_mode"])]
-    for ti, f in zip(t, fx, strict=True):
-        torque = 12.5 if 0.7 <= ti < 1.0 else 0.0
-        mode = 3 if ti >= 1.332 - 1e-9 else 1
-        lines.append(f"{ti:.6f},{f:.6f},0,0,0,0,{torque:.6f},{mode}")
-    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    torque = np.where((t >= 0.7) & (t < 1.0), 12.5, 0.0)
+    write_recording(path, t, fx, np.where(t >= 1.332 - 1e-9, 3, 1), tz_nm=torque)
     recording = load_recording(path)
     force_only = fit_time_constant(recording, TAUS_S, **FIT)
     assert consistent_range(force_only) is not None
