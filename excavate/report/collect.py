@@ -135,6 +135,21 @@ class Collection:
                 order.append(s.record.terrain)
         return order
 
+    def rows(self) -> list[tuple[str, str, list[Scoop]]]:
+        """``(material, method, scoops)`` per row that has scoops that ran (failed ones left
+        out), materials in first-seen order and methods in config order: the rows of the
+        per-row analysis tables."""
+        groups: dict[tuple[str, str], list[Scoop]] = {}
+        for s in self.scoops:
+            if not s.failed:
+                groups.setdefault((s.record.terrain, s.method), []).append(s)
+        return [
+            (terrain, method, groups[terrain, method])
+            for terrain in self.material_order()
+            for method in self.method_order()
+            if (terrain, method) in groups
+        ]
+
     def condition_config(self, scoop: Scoop) -> dict[str, Any]:
         """The config entry of a scoop's condition (empty when its run's config lacks it)."""
         for run in self.runs:

@@ -13,17 +13,14 @@ docs/fidelity.md (session 5) read RAIC's load plateau and the swivel's swing fro
 
 from __future__ import annotations
 
-import argparse
 import math
-import sys
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
-from excavate.report.collect import Collection, Scoop, load_runs
-from excavate.report.errors import ReportError
+from excavate.report.collect import Collection, Scoop
 from excavate.report.figures.common import timeseries
+from excavate.report.table_tool import run_table_tool
 
 #: Loaded phases: the scoop and the lift carry the held material, not the cut.
 LOADED_PHASES = ("penetrate", "drag")
@@ -98,7 +95,7 @@ def swivel_at_stop(scoop: Scoop) -> float | None:
 
 
 def load_rows(collection: Collection) -> list[LoadRow]:
-    """One row per material and method, materials in first-seen order, methods in config order.
+    """One row per material and method (``Collection.rows``).
 
     Args:
         collection: merged runs (``excavate.report.collect.load_runs``).
@@ -106,23 +103,15 @@ def load_rows(collection: Collection) -> list[LoadRow]:
     Returns:
         The rows.
     """
-    groups: dict[tuple[str, str], list[Scoop]] = {}
-    for s in collection.scoops:
-        if not s.failed:
-            groups.setdefault((s.record.terrain, s.method), []).append(s)
     rows = []
-    for terrain in collection.material_order():
-        for method in collection.method_order():
-            scoops = groups.get((terrain, method))
-            if not scoops:
-                continue
-            loads = [load for s in scoops if (cols := timeseries(s)) and (load := scoop_load(cols))]
-            phases = [x for s in scoops if (x := swivel_at_stop(s)) is not None]
-            rows.append(
-                LoadRow(
-                    terrain, method, len(scoops), sum(s.record.pstop for s in scoops), loads, phases
-                )
+    for terrain, method, scoops in collection.rows():
+        loads = [load for s in scoops if (cols := timeseries(s)) and (load := scoop_load(cols))]
+        phases = [x for s in scoops if (x := swivel_at_stop(s)) is not None]
+        rows.append(
+            LoadRow(
+                terrain, method, len(scoops), sum(s.record.pstop for s in scoops), loads, phases
             )
+        )
     return rows
 
 
@@ -164,20 +153,16 @@ def render_markdown(rows: list[LoadRow]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def markdown_table(collection: Collection) -> str:
+    """The loads table of merged runs in Markdown ("" when they hold no scoop that ran)."""
+    rows = load_rows(collection)
+    return render_markdown(rows) if rows else ""
+
+
 def main(argv: list[str] | None = None) -> int:
-    """``python -m excavate.report.loads RUN_DIR...``: print the loads table (exit 2 on a bad run)."""
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("run_dirs", nargs="+", type=Path, help="run folders (merged)")
-    args = parser.parse_args(argv)
-    try:
-        rows = load_rows(load_runs(args.run_dirs))
-        if not rows:
-            raise ReportError("no scoop recorded yet in " + ", ".join(map(str, args.run_dirs)))
-        print(render_markdown(rows), end="")
-    except ReportError as error:
-        print(f"error: {error}", file=sys.stderr)
-        return 2
-    return 0
+    """``python -m excavate.report.loads RUN_DIR...``: print the loads table (exit 2 on a bad
+    run)."""
+    return run_table_tool(argv, __doc__.splitlines()[0], markdown_table)
 
 
 if __name__ == "__main__":

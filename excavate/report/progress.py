@@ -26,17 +26,14 @@ simulated gravel's RAIC rows with it::
 
 from __future__ import annotations
 
-import argparse
 import math
-import sys
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
-from excavate.report.collect import Collection, Scoop, load_runs
-from excavate.report.errors import ReportError
+from excavate.report.collect import Collection
 from excavate.report.figures.common import timeseries
+from excavate.report.table_tool import run_table_tool
 
 #: The phases of the cut: the blade goes into the bed and along it.
 CUT_PHASES = ("penetrate", "drag")
@@ -136,7 +133,7 @@ def _peak_speed(t_s: np.ndarray, along: np.ndarray) -> float | None:
 
 
 def progress_rows(collection: Collection) -> list[ProgressRow]:
-    """One row per material and method, materials in first-seen order, methods in config order.
+    """One row per material and method (``Collection.rows``).
 
     Args:
         collection: merged runs (``excavate.report.collect.load_runs``).
@@ -144,22 +141,14 @@ def progress_rows(collection: Collection) -> list[ProgressRow]:
     Returns:
         The rows.
     """
-    groups: dict[tuple[str, str], list[Scoop]] = {}
-    for s in collection.scoops:
-        if not s.failed:
-            groups.setdefault((s.record.terrain, s.method), []).append(s)
     rows = []
-    for terrain in collection.material_order():
-        for method in collection.method_order():
-            scoops = groups.get((terrain, method))
-            if not scoops:
-                continue
-            found = [
-                x
-                for s in scoops
-                if (cols := timeseries(s)) and (x := scoop_progress(cols, s.record.pstop))
-            ]
-            rows.append(ProgressRow(terrain, method, len(scoops), found))
+    for terrain, method, scoops in collection.rows():
+        found = [
+            x
+            for s in scoops
+            if (cols := timeseries(s)) and (x := scoop_progress(cols, s.record.pstop))
+        ]
+        rows.append(ProgressRow(terrain, method, len(scoops), found))
     return rows
 
 
@@ -208,21 +197,16 @@ def render_markdown(rows: list[ProgressRow]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def markdown_table(collection: Collection) -> str:
+    """The progress table of merged runs in Markdown ("" when they hold no scoop that ran)."""
+    rows = progress_rows(collection)
+    return render_markdown(rows) if rows else ""
+
+
 def main(argv: list[str] | None = None) -> int:
-    """``python -m excavate.report.progress RUN_DIR...``: print the progress table (exit 2 on a
-    bad run)."""
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("run_dirs", nargs="+", type=Path, help="run folders (merged)")
-    args = parser.parse_args(argv)
-    try:
-        rows = progress_rows(load_runs(args.run_dirs))
-        if not rows:
-            raise ReportError("no scoop recorded yet in " + ", ".join(map(str, args.run_dirs)))
-        print(render_markdown(rows), end="")
-    except ReportError as error:
-        print(f"error: {error}", file=sys.stderr)
-        return 2
-    return 0
+    """``python -m excavate.report.progress RUN_DIR...``: print the progress table (exit 2 on a bad
+    run)."""
+    return run_table_tool(argv, __doc__.splitlines()[0], markdown_table)
 
 
 if __name__ == "__main__":
