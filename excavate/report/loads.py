@@ -116,7 +116,9 @@ def load_rows(collection: Collection) -> list[LoadRow]:
 
 
 def _range(values: list[float]) -> str:
-    return "-" if not values else f"{min(values):.0f}-{max(values):.0f}"
+    """``min-max`` of the finite values (a NaN would make min and max depend on the order)."""
+    kept = [v for v in values if math.isfinite(v)]
+    return "-" if not kept else f"{min(kept):.0f}-{max(kept):.0f}"
 
 
 def render_markdown(rows: list[LoadRow]) -> str:

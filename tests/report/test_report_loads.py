@@ -13,7 +13,7 @@ from report_helpers import Spec, condition_config, scoop_record
 
 from excavate.records import TIMESERIES_COLUMNS, timeseries_csv, write_scoop
 from excavate.report.collect import load_runs
-from excavate.report.loads import load_rows, main, render_markdown
+from excavate.report.loads import LoadRow, ScoopLoad, load_rows, main, render_markdown
 
 RATE_HZ = 100.0
 
@@ -98,6 +98,13 @@ def test_loads_table_in_markdown(tmp_path: Path, capsys: pytest.CaptureFixture[s
     assert "| gravel | raic_swivel | 2 | 2 | 36-38 | 60-61 | 0.50, 50% of 2 |" in text
     assert main([str(run)]) == 0
     assert capsys.readouterr().out == text
+
+
+def test_a_non_finite_load_is_left_out_of_the_ranges_in_any_order():
+    loads = [ScoopLoad(40.0, 50.0), ScoopLoad(float("nan"), float("nan")), ScoopLoad(44.0, 52.0)]
+    for order in (loads, loads[::-1], loads[1:] + loads[:1]):
+        text = render_markdown([LoadRow("gravel", "raic_pds", 3, 0, order, [])])
+        assert "| gravel | raic_pds | 3 | 0 | 40-44 | 50-52 | - |" in text
 
 
 def test_a_folder_that_is_not_a_run_exits_2(tmp_path: Path, capsys: pytest.CaptureFixture[str]):
