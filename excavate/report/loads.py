@@ -155,16 +155,10 @@ def render_markdown(rows: list[LoadRow]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def markdown_table(collection: Collection) -> str:
-    """The loads table of merged runs in Markdown ("" when they hold no scoop that ran)."""
-    rows = load_rows(collection)
-    return render_markdown(rows) if rows else ""
-
-
 def main(argv: list[str] | None = None) -> int:
     """``python -m excavate.report.loads RUN_DIR...``: print the loads table (exit 2 on a bad
     run)."""
-    return run_table_tool(argv, __doc__.splitlines()[0], markdown_table)
+    return run_table_tool(argv, __doc__.splitlines()[0], load_rows, render_markdown)
 
 
 if __name__ == "__main__":

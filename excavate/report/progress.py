@@ -197,16 +197,10 @@ def render_markdown(rows: list[ProgressRow]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def markdown_table(collection: Collection) -> str:
-    """The progress table of merged runs in Markdown ("" when they hold no scoop that ran)."""
-    rows = progress_rows(collection)
-    return render_markdown(rows) if rows else ""
-
-
 def main(argv: list[str] | None = None) -> int:
     """``python -m excavate.report.progress RUN_DIR...``: print the progress table (exit 2 on a bad
     run)."""
-    return run_table_tool(argv, __doc__.splitlines()[0], markdown_table)
+    return run_table_tool(argv, __doc__.splitlines()[0], progress_rows, render_markdown)
 
 
 if __name__ == "__main__":

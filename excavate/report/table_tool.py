@@ -11,20 +11,27 @@ import argparse
 import sys
 from collections.abc import Callable
 from pathlib import Path
+from typing import TypeVar
 
 from excavate.report.collect import Collection, load_runs
 from excavate.report.errors import ReportError
 
+Row = TypeVar("Row")
+
 
 def run_table_tool(
-    argv: list[str] | None, description: str, table: Callable[[Collection], str]
+    argv: list[str] | None,
+    description: str,
+    rows: Callable[[Collection], list[Row]],
+    render: Callable[[list[Row]], str],
 ) -> int:
-    """Parse ``RUN_DIR...``, merge the runs and print ``table`` of them.
+    """Parse ``RUN_DIR...``, merge the runs and print their table.
 
     Args:
         argv: the arguments (None: the process's).
         description: the tool's one-line help.
-        table: the Markdown table of a collection; it returns "" when the runs hold no row.
+        rows: the table's rows of a collection (none when the runs hold no scoop that ran).
+        render: the rows in Markdown.
 
     Returns:
         The exit status: 0, or 2 on a bad run or no scoop.
@@ -33,10 +40,10 @@ def run_table_tool(
     parser.add_argument("run_dirs", nargs="+", type=Path, help="run folders (merged)")
     args = parser.parse_args(argv)
     try:
-        text = table(load_runs(args.run_dirs))
-        if not text:
+        found = rows(load_runs(args.run_dirs))
+        if not found:
             raise ReportError("no scoop recorded yet in " + ", ".join(map(str, args.run_dirs)))
-        print(text, end="")
+        print(render(found), end="")
     except ReportError as error:
         print(f"error: {error}", file=sys.stderr)
         return 2
