@@ -68,6 +68,15 @@ class SimBackendConfig(BaseModel):
     solver_iterations: int = Field(
         20, strict=True, ge=1, le=200, description="Constraint solver iterations per step."
     )
+    bed_solver_iterations: int | None = Field(
+        None,
+        strict=True,
+        ge=1,
+        le=200,
+        description="Solver iterations the beds are poured (and cached) at; none: "
+        "solver_iterations. Set it to scoop at more iterations on the same grains, so that a "
+        "comparison of solver settings is paired bed by bed (docs/fidelity.md, session 24).",
+    )
     contact_breaking_threshold_m: float = Field(
         0.002, gt=0.0, le=0.02, description="Distance at which Bullet drops a contact point."
     )

@@ -45,6 +45,29 @@ def test_the_bed_cache_is_shared_across_warm_starting_but_not_across_iterations(
     assert path(solver_iterations=50) != path()
 
 
+def test_scoops_at_more_iterations_restore_the_beds_poured_at_bed_solver_iterations(
+    monkeypatch, tmp_path: Path
+):
+    gravel = load_terrain("gravel")
+    poured_at: list[int] = []
+
+    def pour(terrain, variant, patch, config):
+        poured_at.append(config.solver_iterations)
+        raise _PourConfiguredError
+
+    monkeypatch.setattr(bed_module, "pour_bed", pour)
+    scoops = SimBackendConfig(solver_iterations=100, bed_solver_iterations=50)
+    patch = patch_for_region((0.40, 0.50, -0.05, 0.05), scoops, 0.0, 0.1)
+    with pytest.raises(_PourConfiguredError):
+        bed_module.load_or_pour_bed(gravel, 0, patch, scoops, tmp_path)
+    assert poured_at == [50]
+    pouring = bed_module.pouring_engine(scoops)
+    assert _cache_path(gravel, 0, patch, pouring, tmp_path) == _cache_path(
+        gravel, 0, patch, SimBackendConfig(solver_iterations=50), tmp_path
+    )
+    assert bed_module.pouring_engine(SimBackendConfig(solver_iterations=50)).solver_iterations == 50
+
+
 def test_warm_starting_is_a_share_of_the_last_impulse():
     for bad in (0.0, 1.2):
         with pytest.raises(ValueError, match="warm_starting_factor"):

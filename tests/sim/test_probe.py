@@ -287,6 +287,12 @@ def test_the_engine_options_set_the_backends_fields_and_leave_the_rest_at_its_de
         )
     )
     assert given == {"friction_erp": 1.0, "solver_iterations": 50, "warm_starting_factor": 0.95}
+    paired = backend_settings(
+        _parser().parse_args(
+            ["gravel", "--solver-iterations", "100", "--bed-solver-iterations", "50"]
+        )
+    )
+    assert paired == {"solver_iterations": 100, "bed_solver_iterations": 50}
     assert backend_settings(_parser().parse_args(["gravel"])) == {}
     off = backend_settings(
         _parser().parse_args(

@@ -470,6 +470,23 @@ def _load(path: Path) -> SettledBed:
         )
 
 
+def pouring_engine(config: SimBackendConfig) -> SimBackendConfig:
+    """The engine settings a bed is poured and cached at: the scoops' own, except the solver
+    iterations where ``bed_solver_iterations`` is set.
+
+    Args:
+        config: the backend's settings.
+
+    Returns:
+        ``config`` with ``solver_iterations`` replaced by ``bed_solver_iterations`` (if set).
+    """
+    if config.bed_solver_iterations is None:
+        return config
+    return config.model_copy(
+        update={"solver_iterations": config.bed_solver_iterations, "bed_solver_iterations": None}
+    )
+
+
 def load_or_pour_bed(
     terrain: TerrainPreset, variant: int, patch: Patch, config: SimBackendConfig, cache_dir: Path
 ) -> SettledBed:
@@ -479,12 +496,14 @@ def load_or_pour_bed(
         terrain: the material.
         variant: bed variant index.
         patch: the simulated patch.
-        config: engine and settling settings (part of the cache key).
+        config: engine and settling settings (part of the cache key); a bed is poured at
+            ``bed_solver_iterations`` where that is set.
         cache_dir: the backend's cache directory (beds go to ``cache_dir/beds``).
 
     Returns:
         The settled bed.
     """
+    config = pouring_engine(config)
     path = _cache_path(terrain, variant, patch, config, cache_dir)
     if path.exists():
         return _load(path)

@@ -16,9 +16,10 @@ factor, and for the primitives their swivel and twist frequencies too, so that t
 the same poses at the same places along its path, only sooner or later. A bed without rate
 dependence meets the same loads at every scale (docs/fidelity.md, session 12).
 ``--physics-step-s``, ``--solver-iterations``, ``--no-friction-anchors``, ``--friction-erp`` and
-``--warm-starting-factor`` set the engine, and ``--scoop-wall-front-height-m`` the scoop's taper
-(0: walls from nothing at the lip to the default 4 cm at the heel, the tapered scoop of
-docs/fidelity.md's sessions 14-15). A granular bed's drag should not depend on the speed at these
+``--warm-starting-factor`` set the engine (``--bed-solver-iterations``: the beds' pour, so that
+pushes at several iteration counts meet the same grains), and ``--scoop-wall-front-height-m`` the
+scoop's taper (0: walls from nothing at the lip to the default 4 cm at the heel, the tapered scoop
+of docs/fidelity.md's sessions 14-15). A granular bed's drag should not depend on the speed at these
 rates (docs/fidelity.md, session 9)::
 
     python -m excavate.backends.sim.probe gravel --trials 0 --pds-only \
@@ -428,6 +429,13 @@ def _parser() -> argparse.ArgumentParser:
         "--solver-iterations", type=int, default=None, help="solver iterations (default 20)"
     )
     parser.add_argument(
+        "--bed-solver-iterations",
+        type=int,
+        default=None,
+        help="pour (or restore) the beds at these iterations, so that pushes at other "
+        "--solver-iterations meet the same grains (default: --solver-iterations)",
+    )
+    parser.add_argument(
         "--no-friction-anchors",
         action="store_true",
         help="turn the grains' friction anchors off (the engine before session 11)",
@@ -494,6 +502,7 @@ def backend_settings(args: argparse.Namespace) -> dict[str, object]:
         for key, value in (
             ("physics_step_s", args.physics_step_s),
             ("solver_iterations", args.solver_iterations),
+            ("bed_solver_iterations", args.bed_solver_iterations),
             ("friction_erp", args.friction_erp),
             ("warm_starting_factor", args.warm_starting_factor),
         )
