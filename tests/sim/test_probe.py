@@ -289,10 +289,22 @@ def test_the_engine_options_set_the_backends_fields_and_leave_the_rest_at_its_de
     assert given == {"friction_erp": 1.0, "solver_iterations": 50, "warm_starting_factor": 0.95}
     paired = backend_settings(
         _parser().parse_args(
-            ["gravel", "--solver-iterations", "100", "--bed-solver-iterations", "50"]
+            [
+                "gravel",
+                "--solver-iterations",
+                "100",
+                "--bed-solver-iterations",
+                "50",
+                "--pstop-load-time-constant-s",
+                "0.2",
+            ]
         )
     )
-    assert paired == {"solver_iterations": 100, "bed_solver_iterations": 50}
+    assert paired == {
+        "solver_iterations": 100,
+        "bed_solver_iterations": 50,
+        "pstop_load_time_constant_s": 0.2,
+    }
     assert backend_settings(_parser().parse_args(["gravel"])) == {}
     off = backend_settings(
         _parser().parse_args(

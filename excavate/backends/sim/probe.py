@@ -454,6 +454,12 @@ def _parser() -> argparse.ArgumentParser:
         help="share of each contact's last impulse the solver starts from (default PyBullet's 0.1)",
     )
     parser.add_argument(
+        "--pstop-load-time-constant-s",
+        type=float,
+        default=None,
+        help="the creep pushes' watched stop reads the load through this lag (default 0.02)",
+    )
+    parser.add_argument(
         "--scoop-wall-front-height-m",
         type=float,
         default=None,
@@ -505,6 +511,7 @@ def backend_settings(args: argparse.Namespace) -> dict[str, object]:
             ("bed_solver_iterations", args.bed_solver_iterations),
             ("friction_erp", args.friction_erp),
             ("warm_starting_factor", args.warm_starting_factor),
+            ("pstop_load_time_constant_s", args.pstop_load_time_constant_s),
         )
         if value is not None
     }
