@@ -162,7 +162,7 @@ def test_a_creep_push_comes_to_rest_where_the_bed_holds_the_push():
     assert creep.depth_m == pytest.approx(0.01 + overlap_m, rel=1e-3)
     assert creep.load_n == pytest.approx(20.0, rel=1e-3)
     assert abs(creep.speed_mm_s) < 0.01
-    assert not creep.stopped_at_depth
+    assert not creep.reached_line_end
     # Twice the push goes twice as far into the wall.
     harder = creep_push(bed, trial=0, force_n=40.0, duration_s=2.0, scoop=SHORT)
     assert harder.depth_m == pytest.approx(0.01 + 2 * overlap_m, rel=1e-3)
@@ -248,11 +248,83 @@ def test_a_creep_push_into_a_bed_that_gives_way_goes_at_the_capped_speed_to_the_
     bed = _WallBed(wall_depth_m=1.0, stiffness_n_per_m=5000.0)  # nothing within reach
     slow = SHORT.model_copy(update={"penetrate_speed_m_s": 0.02})
     creep = creep_push(bed, trial=0, force_n=60.0, duration_s=4.0, scoop=slow)
-    assert creep.stopped_at_depth
+    assert creep.reached_line_end
     assert creep.speed_mm_s == pytest.approx(20.0, rel=1e-6)  # the scoop's speed, not the paper's
     assert creep.depth_m == pytest.approx(slow.depth_m, abs=1e-4)
     with pytest.raises(ValueError, match="under 4 control periods"):
         creep_push(bed, trial=0, force_n=60.0, duration_s=0.004, scoop=slow)
+
+
+class _PlaneBed(_WallBed):
+    """A stand-in bed whose only resistance is a wall across the drag: once the tip is past
+    ``wall_x_m`` the wall pushes it back along -x with a spring of ``stiffness_n_per_m``."""
+
+    def __init__(self, wall_x_m: float, stiffness_n_per_m: float) -> None:
+        super().__init__(wall_depth_m=1.0, stiffness_n_per_m=stiffness_n_per_m)
+        self.wall_x_m = wall_x_m
+
+    @property
+    def raw_wrench(self) -> np.ndarray:
+        push_back = self.stiffness * max(0.0, self.pose[0, 3] - self.wall_x_m)
+        return np.array([-push_back, 0, 0, 0, 0, 0.0])
+
+
+def test_a_creep_push_along_the_drag_first_penetrates_as_planned_then_rests_against_the_wall():
+    plan = plan_scoop(SHORT, PrimitivesConfig(), SHORT.start_points_m[0])
+    drag = np.flatnonzero(plan.phase_index == 1)  # PHASES: penetrate, drag, scoop, lift
+    start_x = plan.poses[drag[0] - 1][0, 3]
+    bed = _PlaneBed(wall_x_m=start_x + 0.01, stiffness_n_per_m=5000.0)
+    creep = creep_push(bed, trial=0, force_n=20.0, duration_s=2.0, scoop=SHORT, along="drag")
+    # The penetration is the plan's, pose by pose, before the push begins.
+    for commanded, planned in zip(bed.commanded[: drag[0]], plan.poses[: drag[0]], strict=True):
+        np.testing.assert_array_equal(commanded, planned)
+    # Then the blade goes level at the plan's depth, keeping the penetration's last orientation,
+    # until the wall's spring holds the 20 N push: 1 cm + 20 N / 5000 N/m along the drag.
+    pushed = np.array(bed.commanded[drag[0] :])
+    np.testing.assert_allclose(pushed[:, 2, 3], plan.poses[drag[0] - 1][2, 3], atol=1e-5)
+    np.testing.assert_allclose(
+        pushed[:, :3, :3],
+        np.broadcast_to(plan.poses[drag[0] - 1][:3, :3], (len(pushed), 3, 3)),
+        atol=1e-12,
+    )
+    assert pushed[-1, 0, 3] == pytest.approx(start_x + 0.01 + 20.0 / 5000.0, abs=1e-5)
+    assert creep.load_n == pytest.approx(20.0, rel=1e-3)
+    assert abs(creep.speed_mm_s) < 0.01
+    assert creep.depth_m == pytest.approx(SHORT.depth_m, abs=1e-5)
+    assert not creep.reached_line_end
+
+
+def test_a_creep_push_along_a_drag_that_gives_way_goes_at_the_drag_speed_to_its_end():
+    slow = SHORT.model_copy(update={"drag_speed_m_s": 0.02})
+    creep = creep_push(
+        _PlaneBed(wall_x_m=1.0, stiffness_n_per_m=5000.0),
+        trial=0,
+        force_n=60.0,
+        duration_s=4.0,
+        scoop=slow,
+        along="drag",
+    )
+    assert creep.reached_line_end
+    assert creep.speed_mm_s == pytest.approx(20.0, rel=1e-6)  # the drag's speed, not the paper's
+    assert creep.depth_m == pytest.approx(slow.depth_m, abs=1e-5)
+
+
+def test_a_creep_push_needs_a_line_of_the_plan_and_a_drag_to_push_along():
+    bed = _PlaneBed(wall_x_m=1.0, stiffness_n_per_m=5000.0)
+    with pytest.raises(ValueError, match="one of \\('penetrate', 'drag'\\), not 'scoop'"):
+        creep_push(bed, trial=0, force_n=20.0, duration_s=1.0, scoop=SHORT, along="scoop")
+    no_drag = SHORT.model_copy(update={"drag_length_m": 0.0})
+    with pytest.raises(ValueError, match="needs a plan with a drag"):
+        creep_push(bed, trial=0, force_n=20.0, duration_s=1.0, scoop=no_drag, along="drag")
+
+
+def test_a_creep_line_without_a_creep_push_is_refused_before_any_bed_is_poured(capsys):
+    with pytest.raises(SystemExit) as stopped:
+        main(["gravel", "--creep-along", "drag"])
+    assert stopped.value.code == 2
+    assert "--creep-along sets the creep pushes' line: give --creep-n too" in (
+        capsys.readouterr().err
+    )
 
 
 def test_in_gravel_a_harder_creep_push_goes_in_farther(make_backend):

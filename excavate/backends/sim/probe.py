@@ -45,6 +45,13 @@ protective stop (60 N, 10 Nm, the backend's lag and debounce) would have tripped
     python -m excavate.backends.sim.probe gravel --trials 0 1 2 3 --creep-n 20 40 --creep-s 4 \
         --creep-swivel --scoop-wall-front-height-m 0
 
+``--creep-along drag`` first penetrates stiffly to the plan's depth and then pushes along the
+drag, level at depth, the phase in which a run's RAIC holds the blade at a load under the
+P-stop's (docs/fidelity.md, session 25)::
+
+    python -m excavate.backends.sim.probe gravel --trials 0 --creep-n 40 --creep-s 4 \
+        --creep-along drag --scoop-wall-front-height-m 0
+
 ``--hold-s`` penetrates (PDS) and then holds the last pose that long: a real jam keeps its load
 when the blade stops, so the load during the hold shows whether the bed creeps away from a
 stalled scoop (docs/fidelity.md, session 11)::
@@ -197,6 +204,8 @@ def load_by_depth(
 
 #: The creep push's damping (N s/m): the paper's linear impedance damping B.
 CREEP_DAMPING_NS_PER_M = ImpedanceConfig().damping_linear_ns_m
+#: The plan's lines a creep push can go along.
+CREEP_LINES = ("penetrate", "drag")
 
 
 @dataclass(frozen=True)
@@ -209,7 +218,8 @@ class CreepResult:
         speed_mm_s: mean speed of the measured tip along the line over the second half: how
             fast the bed lets the blade in under the push (about 0 where a bed holds it).
         depth_m: the tip's depth below the bed's nominal surface at the end.
-        stopped_at_depth: True if the push ended early, at the plan's penetration depth.
+        reached_line_end: True if the push ended early, at the line's end (the plan's
+            penetration depth, or the end of its drag).
         norm_median_n, norm_peak_n: median and highest norm of the force the wrist reads over
             the second half (a swinging blade is also loaded across the line).
         pstop_s: when a protective stop fed the push's wrenches (``creep_push``'s ``pstop``)
@@ -220,7 +230,7 @@ class CreepResult:
     load_n: float
     speed_mm_s: float
     depth_m: float
-    stopped_at_depth: bool
+    reached_line_end: bool
     norm_median_n: float
     norm_peak_n: float
     pstop_s: float | None = None
@@ -234,16 +244,23 @@ def creep_push(
     scoop: ScoopConfig = PAPER_SCOOP,
     swivel: PrimitivesConfig | None = None,
     pstop: ProtectiveStop | None = None,
+    along: str = "penetrate",
 ) -> CreepResult:
-    """Push the blade along the plan's penetration line with a constant force, and read its creep.
+    """Push the blade along a line of the plan with a constant force, and read its creep.
 
     The command advances along the line at ``(force_n - load) / CREEP_DAMPING_NS_PER_M`` (capped
-    at ``scoop.penetrate_speed_m_s``, and never back), the load being the wrist force against the
-    line, with the plan's start orientation held: a damper-only admittance, the impedance
+    at the plan's speed on that line, and never back), the load being the wrist force against the
+    line, with the line's start orientation held: a damper-only admittance, the impedance
     controller of a run with its spring replaced by a constant push. A bed that holds
     the blade brings it to rest under a load equal to the push; a bed that gives way lets it in at
     a speed that grows with the push. Ideal servo and rigid joints (as :func:`stiff_push`) put the
     tip on the command.
+
+    ``along="penetrate"`` pushes from the plan's start down the penetration's line.
+    ``along="drag"`` first commands the plan's penetration pose by pose (stiffly, to its full
+    depth, as :func:`penetrate_and_hold` does) and then pushes from there along the drag, level
+    at depth: the phase in which a run's RAIC holds the blade at a load under the P-stop's
+    limit (docs/fidelity.md, session 25).
 
     With ``swivel``, the blade also swings about the vertical through its tip as the paper's
     swivel does (eq. 2: yaw ``heading + A sin(2 pi f t)``, t from the push's start), so that the
@@ -260,22 +277,28 @@ def creep_push(
             other fields are not used); None (or a zero amplitude) pushes straight.
         pstop: a protective stop (a run's, but at limits of its own) that reads the tool's raw
             wrench each period of the push, as the backend's does, from an estimate settled on
-            the hold before it; it only records when it would have tripped, and the push goes
-            on.
+            what came before it (the hold before a penetration's push, the penetration before
+            a drag's); it only records when it would have tripped, and the push goes on.
+        along: the plan's line pushed along, ``"penetrate"`` or ``"drag"`` (CREEP_LINES).
 
     Returns:
         The load, the tip's speed along the line over the push's second half, and the depth.
 
     Raises:
-        ValueError: ``duration_s`` is too short for a second half of two periods.
+        ValueError: ``duration_s`` is too short for a second half of two periods, ``along`` is
+            not a line of CREEP_LINES, or the plan has no drag to push along.
     """
     periods = int(round(duration_s / CONTROL_PERIOD_S))
     if periods < 4:
         raise ValueError(f"a creep push of {duration_s} s is under 4 control periods")
+    if along not in CREEP_LINES:
+        raise ValueError(f"a creep push goes along one of {CREEP_LINES}, not {along!r}")
+    if along == "drag" and scoop.drag_length_m <= 0.0:
+        raise ValueError("a creep push along the drag needs a plan with a drag (drag_length_m > 0)")
     traj = _prepared_plan(backend, trial, PrimitivesConfig(), scoop)
-    start = traj.poses[0]
-    last_penetrate = np.flatnonzero(traj.phase_index == PHASES.index("penetrate"))[-1]
-    line = traj.poses[last_penetrate][:3, 3] - start[:3, 3]
+    start, end = _creep_line(backend, traj, along)
+    speed_cap_m_s = scoop.penetrate_speed_m_s if along == "penetrate" else scoop.drag_speed_m_s
+    line = end[:3, 3] - start[:3, 3]
     length_m = float(np.linalg.norm(line))
     line /= length_m
     yaw_rad = swivel_yaw_rad(swivel, periods)
@@ -300,7 +323,7 @@ def creep_push(
         loads.append(load)
         norms.append(float(np.linalg.norm(observation.wrench[:3])))
         along.append(float((observation.pose[:3, 3] - start[:3, 3]) @ line))
-        speed = np.clip((force_n - load) / CREEP_DAMPING_NS_PER_M, 0.0, scoop.penetrate_speed_m_s)
+        speed = np.clip((force_n - load) / CREEP_DAMPING_NS_PER_M, 0.0, speed_cap_m_s)
         advance_m += float(speed) * CONTROL_PERIOD_S
         if advance_m >= length_m:
             stopped = True
@@ -319,11 +342,35 @@ def creep_push(
         load_n=float(np.median(loads[half:])),
         speed_mm_s=float((tip[-1] - tip[0]) / elapsed_s * 1e3),
         depth_m=backend.surface_z_m - float(backend.read().pose[2, 3]),
-        stopped_at_depth=stopped,
+        reached_line_end=stopped,
         norm_median_n=float(np.median(norms[half:])),
         norm_peak_n=float(np.max(norms[half:])),
         pstop_s=pstop_s,
     )
+
+
+def _creep_line(backend: SimBackend, traj: Trajectory, along: str) -> tuple[np.ndarray, np.ndarray]:
+    """The start and end poses of the plan's line that a creep push goes along.
+
+    For the drag, the penetration is commanded first, pose by pose, so that the blade is at the
+    drag's start, at depth, when the push begins.
+
+    Args:
+        backend: the backend, its scoop prepared at ``traj``'s start.
+        traj: the planned PDS scoop.
+        along: ``"penetrate"`` or ``"drag"``.
+
+    Returns:
+        The line's start and end poses (4x4) on the plan.
+    """
+    phase = PHASES.index(along)
+    last = int(np.flatnonzero(traj.phase_index == phase)[-1])
+    if along == "penetrate":
+        return traj.poses[0], traj.poses[last]
+    first = int(np.flatnonzero(traj.phase_index == phase)[0])
+    for i in range(first):
+        backend.command(traj.poses[i])
+    return traj.poses[first - 1], traj.poses[last]
 
 
 def swivel_yaw_rad(swivel: PrimitivesConfig | None, periods: int) -> np.ndarray:
@@ -477,6 +524,13 @@ def _parser() -> argparse.ArgumentParser:
         "--creep-s", type=positive_float, default=3.0, help="how long each creep push lasts (s)"
     )
     parser.add_argument(
+        "--creep-along",
+        choices=CREEP_LINES,
+        default="penetrate",
+        help="the plan's line the creep pushes go along: down the penetration from the start "
+        "(default), or along the drag at depth after a stiff penetration",
+    )
+    parser.add_argument(
         "--creep-swivel",
         type=positive_float,
         nargs="*",
@@ -528,6 +582,8 @@ def main(argv: list[str] | None = None) -> None:
     args = parser.parse_args(argv)
     if args.creep_swivel is not None and args.creep_n is None:
         parser.error("--creep-swivel swings the creep pushes: give --creep-n too")
+    if args.creep_along != "penetrate" and args.creep_n is None:
+        parser.error("--creep-along sets the creep pushes' line: give --creep-n too")
     settings = backend_settings(args)
     from excavate.runner import default_cache_dir
 
@@ -549,7 +605,15 @@ def main(argv: list[str] | None = None) -> None:
                 for trial in args.trials:
                     if args.creep_n is not None:
                         swings = _creep_swings(args.creep_swivel)
-                        _print_creeps(backend, bed, trial, args.creep_n, args.creep_s, swings)
+                        _print_creeps(
+                            backend,
+                            bed,
+                            trial,
+                            args.creep_n,
+                            args.creep_s,
+                            swings,
+                            args.creep_along,
+                        )
                         continue
                     if args.hold_s is not None:
                         _print_holds(backend, bed, trial, args.hold_s, args.speed_scale)
@@ -605,9 +669,11 @@ def _print_creeps(
     forces_n: list[float],
     duration_s: float,
     swings: tuple[PrimitivesConfig | None, ...],
+    along: str = "penetrate",
 ) -> None:
-    """Creep-push trial ``trial`` with each force and swing, printing load, speed and depth, and
-    whether a run's protective stop at the paper's limits (60 N, 10 Nm) would have tripped.
+    """Creep-push trial ``trial`` along the plan's line ``along`` with each force and swing,
+    printing load, speed and depth, and whether a run's protective stop at the paper's limits
+    (60 N, 10 Nm) would have tripped.
 
     ``bed`` names the terrain, patch margin and freezing radius, as every line of the probe does.
     """
@@ -617,7 +683,9 @@ def _print_creeps(
     )
     for force in forces_n:
         for swivel in swings:
-            creep = creep_push(backend, trial, force, duration_s, swivel=swivel, pstop=paper_stop)
+            creep = creep_push(
+                backend, trial, force, duration_s, swivel=swivel, pstop=paper_stop, along=along
+            )
             how = f"swinging at {swivel.swivel_frequency_hz:g} Hz" if swivel else "straight"
             stop = (
                 f"a run's P-stop would trip at {creep.pstop_s:.2f} s"
@@ -625,11 +693,11 @@ def _print_creeps(
                 else "no P-stop"
             )
             print(
-                f"{bed} trial {trial} creep push {force:g} N {how} for {duration_s:g} s: load "
-                f"{creep.load_n:5.1f} N, tip {creep.speed_mm_s:5.2f} mm/s along the line over the "
-                f"second half, {creep.depth_m * 100:4.1f} cm deep; force norm median "
-                f"{creep.norm_median_n:5.1f} N, peak {creep.norm_peak_n:5.1f} N; {stop}"
-                + (" (reached the plan's depth)" if creep.stopped_at_depth else ""),
+                f"{bed} trial {trial} creep push along the {along} {force:g} N {how} for "
+                f"{duration_s:g} s: load {creep.load_n:5.1f} N, tip {creep.speed_mm_s:5.2f} mm/s "
+                f"along the line over the second half, {creep.depth_m * 100:4.1f} cm deep; force "
+                f"norm median {creep.norm_median_n:5.1f} N, peak {creep.norm_peak_n:5.1f} N; {stop}"
+                + (f" (reached the {along}'s end)" if creep.reached_line_end else ""),
                 flush=True,
             )
 
