@@ -11,6 +11,7 @@ from pydantic import ValidationError
 from excavate.backends.base import Observation
 from excavate.backends.sim.probe import (
     NO_PSTOP,
+    PAPER_SCOOP,
     _creep_swings,
     _parser,
     _pushes,
@@ -21,6 +22,7 @@ from excavate.backends.sim.probe import (
     load_by_depth,
     main,
     penetrate_and_hold,
+    probe_scoop,
     stiff_push,
 )
 from excavate.config.experiment import (
@@ -416,3 +418,14 @@ def test_the_creep_swings_are_straight_then_the_papers_swivel_at_each_frequency_
         assert swing.swivel_amplitude_rad == PAPER_BEST_PRIMITIVES.swivel_amplitude_rad
     with pytest.raises(SystemExit):
         parsed("--creep-swivel", "0")
+
+
+def test_the_depth_option_sets_the_plans_depth_and_refuses_one_out_of_the_configs_range(capsys):
+    assert probe_scoop(_parser().parse_args(["gravel"])) == PAPER_SCOOP
+    shallow = probe_scoop(_parser().parse_args(["gravel", "--depth-m", "0.03"]))
+    assert shallow.depth_m == 0.03
+    assert shallow.model_dump() == {**PAPER_SCOOP.model_dump(), "depth_m": 0.03}
+    with pytest.raises(SystemExit) as stopped:
+        main(["gravel", "--depth-m", "0.5"])
+    assert stopped.value.code == 2
+    assert "--depth-m: Input should be less than or equal to 0.18" in capsys.readouterr().err

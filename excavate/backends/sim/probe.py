@@ -47,10 +47,11 @@ protective stop (60 N, 10 Nm, the backend's lag and debounce) would have tripped
 
 ``--creep-along drag`` first penetrates stiffly to the plan's depth and then pushes along the
 drag, level at depth, the phase in which a run's RAIC holds the blade at a load under the
-P-stop's (docs/fidelity.md, session 25)::
+P-stop's (docs/fidelity.md, session 25). ``--depth-m`` sets the plan's depth for every push (the
+drag at 3 cm: where a run's lagging blade drags)::
 
     python -m excavate.backends.sim.probe gravel --trials 0 --creep-n 40 --creep-s 4 \
-        --creep-along drag --scoop-wall-front-height-m 0
+        --creep-along drag --depth-m 0.03 --scoop-wall-front-height-m 0
 
 ``--hold-s`` penetrates (PDS) and then holds the last pose that long: a real jam keeps its load
 when the blade stops, so the load during the hold shows whether the bed creeps away from a
@@ -67,6 +68,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from pydantic import ValidationError
 
 from excavate.argtypes import positive_float
 from excavate.backends.base import ScoopSetup
@@ -512,6 +514,12 @@ def _parser() -> argparse.ArgumentParser:
         default=None,
         help="the side walls' height at the cutting edge (default: the backend's, rectangular)",
     )
+    parser.add_argument(
+        "--depth-m",
+        type=positive_float,
+        default=None,
+        help="the plan's penetration depth for every push (default the paper's 0.07)",
+    )
     instead = parser.add_mutually_exclusive_group()
     instead.add_argument(
         "--creep-n",
@@ -546,6 +554,17 @@ def _parser() -> argparse.ArgumentParser:
         help="instead of the pushes: penetrate (PDS), then hold the pose this long",
     )
     return parser
+
+
+def probe_scoop(args: argparse.Namespace) -> ScoopConfig:
+    """The paper's scoop, at the ``--depth-m`` given (validated as a config's ``depth_m``).
+
+    Raises:
+        ValidationError: the depth is out of the config's range.
+    """
+    if args.depth_m is None:
+        return PAPER_SCOOP
+    return ScoopConfig.model_validate({**PAPER_SCOOP.model_dump(), "depth_m": args.depth_m})
 
 
 def backend_settings(args: argparse.Namespace) -> dict[str, object]:
@@ -584,6 +603,10 @@ def main(argv: list[str] | None = None) -> None:
         parser.error("--creep-swivel swings the creep pushes: give --creep-n too")
     if args.creep_along != "penetrate" and args.creep_n is None:
         parser.error("--creep-along sets the creep pushes' line: give --creep-n too")
+    try:
+        scoop = probe_scoop(args)
+    except ValidationError as exc:
+        parser.error(f"--depth-m: {exc.errors()[0]['msg']}")
     settings = backend_settings(args)
     from excavate.runner import default_cache_dir
 
@@ -613,10 +636,11 @@ def main(argv: list[str] | None = None) -> None:
                             args.creep_s,
                             swings,
                             args.creep_along,
+                            scoop,
                         )
                         continue
                     if args.hold_s is not None:
-                        _print_holds(backend, bed, trial, args.hold_s, args.speed_scale)
+                        _print_holds(backend, bed, trial, args.hold_s, args.speed_scale, scoop)
                         continue
                     for primitives, scale in _pushes(args.pds_only, args.speed_scale):
                         plan = PAPER_BEST_PRIMITIVES if primitives else PrimitivesConfig()
@@ -624,7 +648,7 @@ def main(argv: list[str] | None = None) -> None:
                             backend,
                             trial,
                             _scaled_primitives(plan, scale),
-                            _scaled(PAPER_SCOOP, scale),
+                            _scaled(scoop, scale),
                         )
                         print(
                             f"{bed} trial {trial} "
@@ -646,14 +670,19 @@ def main(argv: list[str] | None = None) -> None:
 
 
 def _print_holds(
-    backend: SimBackend, bed: str, trial: int, hold_s: float, scales: list[float]
+    backend: SimBackend,
+    bed: str,
+    trial: int,
+    hold_s: float,
+    scales: list[float],
+    scoop: ScoopConfig = PAPER_SCOOP,
 ) -> None:
     """Penetrate and hold trial ``trial`` at each speed scale, printing the load per window.
 
     ``bed`` names the terrain, patch margin and freezing radius, as every line of the probe does.
     """
     for scale in scales:
-        hold = penetrate_and_hold(backend, trial, hold_s, _scaled(PAPER_SCOOP, scale))
+        hold = penetrate_and_hold(backend, trial, hold_s, _scaled(scoop, scale))
         windows = ", ".join(f"{a:g}-{b:g} s {n:5.1f} N" for a, b, n in hold.held_n)
         print(
             f"{bed} trial {trial} penetration x{scale:g}: stopped at {hold.stop_n:5.1f} N; "
@@ -670,6 +699,7 @@ def _print_creeps(
     duration_s: float,
     swings: tuple[PrimitivesConfig | None, ...],
     along: str = "penetrate",
+    scoop: ScoopConfig = PAPER_SCOOP,
 ) -> None:
     """Creep-push trial ``trial`` along the plan's line ``along`` with each force and swing,
     printing load, speed and depth, and whether a run's protective stop at the paper's limits
@@ -684,7 +714,14 @@ def _print_creeps(
     for force in forces_n:
         for swivel in swings:
             creep = creep_push(
-                backend, trial, force, duration_s, swivel=swivel, pstop=paper_stop, along=along
+                backend,
+                trial,
+                force,
+                duration_s,
+                scoop,
+                swivel=swivel,
+                pstop=paper_stop,
+                along=along,
             )
             how = f"swinging at {swivel.swivel_frequency_hz:g} Hz" if swivel else "straight"
             stop = (
