@@ -304,7 +304,7 @@ def creep_push(
     length_m = float(np.linalg.norm(line))
     line /= length_m
     yaw_rad = swivel_yaw_rad(swivel, periods)
-    advance_m, loads, norms, along = 0.0, [], [], []
+    advance_m, loads, norms, tip_along_m = 0.0, [], [], []
     stopped, pstop_s = False, None
     if pstop is not None:
         pstop.reset()
@@ -324,7 +324,7 @@ def creep_push(
         load = -float(observation.wrench[:3] @ line)
         loads.append(load)
         norms.append(float(np.linalg.norm(observation.wrench[:3])))
-        along.append(float((observation.pose[:3, 3] - start[:3, 3]) @ line))
+        tip_along_m.append(float((observation.pose[:3, 3] - start[:3, 3]) @ line))
         speed = np.clip((force_n - load) / CREEP_DAMPING_NS_PER_M, 0.0, speed_cap_m_s)
         advance_m += float(speed) * CONTROL_PERIOD_S
         if advance_m >= length_m:
@@ -336,8 +336,8 @@ def creep_push(
         backend.command(pose)
     else:
         watch(periods)  # the last command's period
-    half = len(along) // 2
-    tip = np.array(along[half:])
+    half = len(tip_along_m) // 2
+    tip = np.array(tip_along_m[half:])
     elapsed_s = (len(tip) - 1) * CONTROL_PERIOD_S
     return CreepResult(
         force_n=force_n,
@@ -526,7 +526,7 @@ def _parser() -> argparse.ArgumentParser:
         type=positive_float,
         nargs="+",
         default=None,
-        help="instead of the pushes: push the blade along the penetration with these forces",
+        help="instead of the pushes: push the blade along the penetration (or --creep-along) with these forces",
     )
     parser.add_argument(
         "--creep-s", type=positive_float, default=3.0, help="how long each creep push lasts (s)"
