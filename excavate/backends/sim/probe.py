@@ -526,7 +526,8 @@ def _parser() -> argparse.ArgumentParser:
         type=positive_float,
         nargs="+",
         default=None,
-        help="instead of the pushes: push the blade along the penetration (or --creep-along) with these forces",
+        help="instead of the pushes: push the blade along the penetration (or --creep-along) "
+        "with these forces",
     )
     parser.add_argument(
         "--creep-s", type=positive_float, default=3.0, help="how long each creep push lasts (s)"
