@@ -560,15 +560,7 @@ class RunFolder:
         except OSError as exc:
             raise RunError(f"cannot create the run folder {self.path}: {exc.strerror}") from None
         experiment = loaded.experiment
-        atomic_write_text(
-            staging / "config.yaml",
-            yaml.safe_dump(experiment.model_dump(mode="json"), sort_keys=False),
-        )
-        for name, terrain in loaded.terrains.items():
-            atomic_write_text(
-                staging / "terrains" / f"{name}.yaml",
-                yaml.safe_dump(terrain.model_dump(mode="json"), sort_keys=False),
-            )
+        _write_config(staging, loaded)
         write_json(
             staging / "meta.json",
             {
@@ -589,9 +581,7 @@ class RunFolder:
                 "finished_at": None,
                 "heartbeat_at": _now(),
                 "status": "running",
-                "expected_scoops": sum(
-                    c.trials or experiment.trials for c in experiment.conditions
-                ),
+                "expected_scoops": _expected_scoops(experiment),
                 "resumes": [],
             },
         )
@@ -603,13 +593,23 @@ class RunFolder:
             shutil.rmtree(staging, ignore_errors=True)
             raise RunError(f"cannot create the run folder {self.path}: {exc.strerror}") from None
 
-    def check_resume(self, loaded: LoadedExperiment, force: bool) -> None:
-        """Refuse to resume with a different config or code unless ``force`` (recorded)."""
+    def check_resume(
+        self, loaded: LoadedExperiment, force: bool, argv: list[str] | None = None
+    ) -> None:
+        """Refuse to resume with a different config or code unless ``force`` (recorded).
+
+        A forced resume with a different config makes it the folder's: the config (and terrain
+        presets) the folder held until then are kept in ``before-resume-N/``, and ``config.yaml``,
+        ``terrains/``, the config's fingerprint and the expected scoop count become the new
+        config's, so that the folder describes every scoop it holds. Each resume is listed in
+        meta.json's ``resumes`` with its command line.
+        """
         meta = self.read_meta()
         if not meta:
             raise RunError(f"{self.path} is not a run folder (no readable meta.json)")
         problems = []
-        if meta.get("config_sha256") != config_fingerprint(loaded):
+        config_changed = meta.get("config_sha256") != config_fingerprint(loaded)
+        if config_changed:
             problems.append(
                 "the config (or a terrain preset) differs from the one the run started with"
             )
@@ -625,14 +625,70 @@ class RunFolder:
                 + "; ".join(problems)
                 + ". Use --force to resume anyway (it is recorded)."
             )
+        resume: dict[str, Any] = {
+            "at": _now(),
+            "forced": bool(problems),
+            "reasons": problems,
+            "argv": argv,
+        }
+        changes: dict[str, Any] = {}
+        if config_changed:
+            kept = self._keep_config_before_resume()
+            _write_config(self.path, loaded)
+            resume.update(config_before=kept.name, config_sha256_before=meta.get("config_sha256"))
+            changes = {
+                "config_sha256": config_fingerprint(loaded),
+                "expected_scoops": _expected_scoops(loaded.experiment),
+            }
         self.update_meta(
             status="running",
             heartbeat_at=_now(),
-            resumes=[
-                *meta.get("resumes", []),
-                {"at": _now(), "forced": bool(problems), "reasons": problems},
-            ],
+            resumes=[*meta.get("resumes", []), resume],
+            **changes,
         )
+
+    def _keep_config_before_resume(self) -> Path:
+        """Copy ``config.yaml`` and ``terrains/`` into a new ``before-resume-N/`` (the first N
+        free, so that no earlier copy is overwritten), made whole in a hidden sibling first.
+
+        Returns:
+            The new folder.
+        """
+        staging = Path(tempfile.mkdtemp(prefix=".before-resume-", dir=self.path))
+        for name in ("config.yaml", "terrains"):
+            source = self.path / name
+            if source.is_dir():
+                shutil.copytree(source, staging / name)
+            elif source.is_file():
+                shutil.copy2(source, staging / name)
+        n = 1
+        while (self.path / f"before-resume-{n}").exists():
+            n += 1
+        kept = self.path / f"before-resume-{n}"
+        os.replace(staging, kept)
+        for stale in (self.path / "terrains").glob("*.yaml"):  # the new config writes its own
+            stale.unlink()
+        return kept
+
+
+def _write_config(folder: Path, loaded: LoadedExperiment) -> None:
+    """Write the resolved experiment to ``folder/config.yaml`` and each terrain preset it uses
+    to ``folder/terrains/NAME.yaml``, each file atomically."""
+    atomic_write_text(
+        folder / "config.yaml",
+        yaml.safe_dump(loaded.experiment.model_dump(mode="json"), sort_keys=False),
+    )
+    (folder / "terrains").mkdir(exist_ok=True)
+    for name, terrain in loaded.terrains.items():
+        atomic_write_text(
+            folder / "terrains" / f"{name}.yaml",
+            yaml.safe_dump(terrain.model_dump(mode="json"), sort_keys=False),
+        )
+
+
+def _expected_scoops(experiment: Experiment) -> int:
+    """How many scoops the experiment's conditions ask for in all."""
+    return sum(c.trials or experiment.trials for c in experiment.conditions)
 
 
 def run_experiment(
@@ -677,7 +733,7 @@ def run_experiment(
     """
     folder = RunFolder(run_dir)
     if resume:
-        folder.check_resume(loaded, force)
+        folder.check_resume(loaded, force, argv or sys.argv)
     else:
         folder.create(loaded, argv or sys.argv)
     cache_dir = cache_dir or default_cache_dir()

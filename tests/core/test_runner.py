@@ -119,6 +119,42 @@ def test_resume_refuses_a_changed_config_unless_forced(tmp_path, loaded):
     assert len(load_records(run_dir)) == 6
 
 
+def test_a_forced_resume_with_a_changed_config_makes_it_the_folders_and_keeps_the_old_one(
+    tmp_path, loaded
+):
+    run_dir = tmp_path / "run"
+    run_experiment(loaded, run_dir, backend_factory=fake_factory(), cache_dir=tmp_path)
+    first_config = (run_dir / "config.yaml").read_text()
+    first_sha = json.loads((run_dir / "meta.json").read_text())["config_sha256"]
+    p = tmp_path / "changed.yaml"
+    p.write_text(CONFIG.replace("trials: 2", "trials: 3"))
+    argv = ["excavate", "run", "--resume", str(run_dir), "--set", "trials=3", "--force"]
+    run_experiment(
+        load_experiment(p),
+        run_dir,
+        resume=True,
+        force=True,
+        backend_factory=fake_factory(),
+        cache_dir=tmp_path,
+        argv=argv,
+    )
+    # The folder now describes the six scoops it holds; what it held before is kept.
+    meta = json.loads((run_dir / "meta.json").read_text())
+    assert meta["expected_scoops"] == 6 and meta["config_sha256"] != first_sha
+    assert "trials: 3" in (run_dir / "config.yaml").read_text()
+    assert (run_dir / "before-resume-1" / "config.yaml").read_text() == first_config
+    assert (run_dir / "before-resume-1" / "terrains" / "imp.yaml").is_file()
+    resume = meta["resumes"][-1]
+    assert resume["argv"] == argv and resume["config_before"] == "before-resume-1"
+    assert resume["config_sha256_before"] == first_sha
+    # Resuming again with the folder's own config is not a change: nothing more is kept.
+    again = load_experiment(run_dir / "config.yaml")
+    run_experiment(again, run_dir, resume=True, backend_factory=fake_factory(), cache_dir=tmp_path)
+    meta = json.loads((run_dir / "meta.json").read_text())
+    assert meta["resumes"][-1]["reasons"] == [] and "config_before" not in meta["resumes"][-1]
+    assert sorted(q.name for q in run_dir.glob("before-resume-*")) == ["before-resume-1"]
+
+
 def test_backend_exception_is_a_failed_record_and_the_run_goes_on(tmp_path, loaded):
     class Exploding(FakeBackend):
         def command(self, pose):
