@@ -296,6 +296,18 @@ def test_a_creep_push_along_the_drag_first_penetrates_as_planned_then_rests_agai
     assert not creep.reached_line_end
 
 
+def test_a_creep_push_along_the_drag_backs_off_a_blade_the_penetration_left_loaded_past_it():
+    plan = plan_scoop(SHORT, PrimitivesConfig(), SHORT.start_points_m[0])
+    start_x = plan.poses[np.flatnonzero(plan.phase_index == 1)[0] - 1][0, 3]
+    # The wall is 5 mm behind the drag's start: the penetrated blade meets 25 N, over the 10 N push.
+    bed = _PlaneBed(wall_x_m=start_x - 0.005, stiffness_n_per_m=5000.0)
+    creep = creep_push(bed, trial=0, force_n=10.0, duration_s=2.0, scoop=SHORT, along="drag")
+    # It backs off until the wall holds 10 N: 2 mm into it, 3 mm behind the drag's start.
+    assert bed.commanded[-1][0, 3] == pytest.approx(start_x - 0.003, abs=1e-5)
+    assert creep.load_n == pytest.approx(10.0, rel=1e-3)
+    assert abs(creep.speed_mm_s) < 0.01
+
+
 def test_a_creep_push_along_a_drag_that_gives_way_goes_at_the_drag_speed_to_its_end():
     slow = SHORT.model_copy(update={"drag_speed_m_s": 0.02})
     creep = creep_push(

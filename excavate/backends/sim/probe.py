@@ -251,8 +251,8 @@ def creep_push(
     """Push the blade along a line of the plan with a constant force, and read its creep.
 
     The command advances along the line at ``(force_n - load) / CREEP_DAMPING_NS_PER_M`` (capped
-    at the plan's speed on that line, and never back), the load being the wrist force against the
-    line, with the line's start orientation held: a damper-only admittance, the impedance
+    at the plan's speed on that line; never back along the penetration), the load being the wrist
+    force against the line, with the line's start orientation held: a damper-only admittance, the impedance
     controller of a run with its spring replaced by a constant push. A bed that holds
     the blade brings it to rest under a load equal to the push; a bed that gives way lets it in at
     a speed that grows with the push. Ideal servo and rigid joints (as :func:`stiff_push`) put the
@@ -262,7 +262,10 @@ def creep_push(
     ``along="drag"`` first commands the plan's penetration pose by pose (stiffly, to its full
     depth, as :func:`penetrate_and_hold` does) and then pushes from there along the drag, level
     at depth: the phase in which a run's RAIC holds the blade at a load under the P-stop's
-    limit (docs/fidelity.md, session 25).
+    limit (docs/fidelity.md, session 25). The stiff penetration leaves the blade loaded along the
+    drag too (it goes in towards the drag), often past the push, so along the drag the command
+    may also go back, at up to the drag's speed: the blade first backs off until the bed's load
+    equals the push, and a bed that gives way then lets it on.
 
     With ``swivel``, the blade also swings about the vertical through its tip as the paper's
     swivel does (eq. 2: yaw ``heading + A sin(2 pi f t)``, t from the push's start), so that the
@@ -300,6 +303,7 @@ def creep_push(
     traj = _prepared_plan(backend, trial, PrimitivesConfig(), scoop)
     start, end = _creep_line(backend, traj, along)
     speed_cap_m_s = scoop.penetrate_speed_m_s if along == "penetrate" else scoop.drag_speed_m_s
+    slowest_m_s = 0.0 if along == "penetrate" else -speed_cap_m_s
     line = end[:3, 3] - start[:3, 3]
     length_m = float(np.linalg.norm(line))
     line /= length_m
@@ -325,7 +329,7 @@ def creep_push(
         loads.append(load)
         norms.append(float(np.linalg.norm(observation.wrench[:3])))
         tip_along_m.append(float((observation.pose[:3, 3] - start[:3, 3]) @ line))
-        speed = np.clip((force_n - load) / CREEP_DAMPING_NS_PER_M, 0.0, speed_cap_m_s)
+        speed = np.clip((force_n - load) / CREEP_DAMPING_NS_PER_M, slowest_m_s, speed_cap_m_s)
         advance_m += float(speed) * CONTROL_PERIOD_S
         if advance_m >= length_m:
             stopped = True
