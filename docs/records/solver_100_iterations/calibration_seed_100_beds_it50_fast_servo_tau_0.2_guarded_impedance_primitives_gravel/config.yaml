@@ -39,7 +39,7 @@ limits:
 name: paper_ablation
 description: ''
 seed: 100
-trials: 6
+trials: 12
 backend:
   type: sim
   physics_step_s: 0.002
