@@ -323,9 +323,27 @@ def test_a_creep_push_along_a_drag_that_gives_way_goes_at_the_drag_speed_to_its_
     assert creep.depth_m == pytest.approx(slow.depth_m, abs=1e-5)
 
 
+def test_a_push_then_drag_drags_from_where_the_push_rested_the_blade_at_its_depth():
+    # The bed holds the penetration's 20 N push 1 cm + 4.6 mm down (as in the first creep test),
+    # and nothing resists a level drag: the drag then goes at the drag's speed, at that depth.
+    bed = _WallBed(wall_depth_m=0.01, stiffness_n_per_m=5000.0)
+    creep = creep_push(
+        bed, trial=0, force_n=20.0, duration_s=2.0, scoop=SHORT, along="penetrate_then_drag"
+    )
+    rested_m = 0.01 + 20.0 / (5000.0 * math.sin(math.pi / 3))
+    assert creep.depth_m == pytest.approx(rested_m, rel=1e-3)
+    assert creep.reached_line_end and creep.speed_mm_s == pytest.approx(50.0, rel=1e-6)
+    # The drag goes the plan's drag length, level, from the rested tip (not the plan's depth).
+    # The push along the penetration commands its 1000 periods (2 s), the drag the rest.
+    rested, drag = bed.commanded[999][:3, 3], np.array([c[:3, 3] for c in bed.commanded[1000:]])
+    # (to within the one 0.1 mm step that would reach the line's end, which ends the push)
+    assert drag[-1, 0] - rested[0] == pytest.approx(SHORT.drag_length_m, abs=1.5e-4)
+    np.testing.assert_allclose(drag[:, 1:], np.broadcast_to(rested[1:], (len(drag), 2)), atol=2e-6)
+
+
 def test_a_creep_push_needs_a_line_of_the_plan_and_a_drag_to_push_along():
     bed = _PlaneBed(wall_x_m=1.0, stiffness_n_per_m=5000.0)
-    with pytest.raises(ValueError, match="one of \\('penetrate', 'drag'\\), not 'scoop'"):
+    with pytest.raises(ValueError, match="one of .*, not 'scoop'"):
         creep_push(bed, trial=0, force_n=20.0, duration_s=1.0, scoop=SHORT, along="scoop")
     no_drag = SHORT.model_copy(update={"drag_length_m": 0.0})
     with pytest.raises(ValueError, match="needs a plan with a drag"):

@@ -47,8 +47,11 @@ protective stop (60 N, 10 Nm, the backend's lag and debounce) would have tripped
 
 ``--creep-along drag`` first penetrates stiffly to the plan's depth and then pushes along the
 drag, level at depth, the phase in which a run's RAIC holds the blade at a load under the
-P-stop's (docs/fidelity.md, session 25). ``--depth-m`` sets the plan's depth for every push (the
-drag at 3 cm: where a run's lagging blade drags)::
+P-stop's (docs/fidelity.md, session 25). The stiff penetration loads the grains ahead past the
+push first; ``--creep-along penetrate_then_drag`` instead pushes down the penetration with the
+same force and time and then drags from where the blade rested, as deep as the push took it, as a
+run's RAIC blade does. ``--depth-m`` sets the plan's depth for every push (the drag at 3 cm: where
+a run's lagging blade drags)::
 
     python -m excavate.backends.sim.probe gravel --trials 0 --creep-n 40 --creep-s 4 \
         --creep-along drag --depth-m 0.03 --scoop-wall-front-height-m 0
@@ -206,8 +209,8 @@ def load_by_depth(
 
 #: The creep push's damping (N s/m): the paper's linear impedance damping B.
 CREEP_DAMPING_NS_PER_M = ImpedanceConfig().damping_linear_ns_m
-#: The plan's lines a creep push can go along.
-CREEP_LINES = ("penetrate", "drag")
+#: The lines a creep push can go along (``creep_push``'s ``along``).
+CREEP_LINES = ("penetrate", "drag", "penetrate_then_drag")
 
 
 @dataclass(frozen=True)
@@ -252,20 +255,26 @@ def creep_push(
 
     The command advances along the line at ``(force_n - load) / CREEP_DAMPING_NS_PER_M`` (capped
     at the plan's speed on that line; never back along the penetration), the load being the wrist
-    force against the line, with the line's start orientation held: a damper-only admittance, the impedance
-    controller of a run with its spring replaced by a constant push. A bed that holds
-    the blade brings it to rest under a load equal to the push; a bed that gives way lets it in at
-    a speed that grows with the push. Ideal servo and rigid joints (as :func:`stiff_push`) put the
-    tip on the command.
+    force against the line, with the line's start orientation held: a damper-only admittance,
+    the impedance controller of a run with its spring replaced by a constant push. A bed that
+    holds the blade brings it to rest under a load equal to the push; a bed that gives way lets
+    it in at a speed that grows with the push. Ideal servo and rigid joints (as
+    :func:`stiff_push`) put the tip on the command.
 
-    ``along="penetrate"`` pushes from the plan's start down the penetration's line.
-    ``along="drag"`` first commands the plan's penetration pose by pose (stiffly, to its full
-    depth, as :func:`penetrate_and_hold` does) and then pushes from there along the drag, level
-    at depth: the phase in which a run's RAIC holds the blade at a load under the P-stop's
-    limit (docs/fidelity.md, session 25). The stiff penetration leaves the blade loaded along the
-    drag too (it goes in towards the drag), often past the push, so along the drag the command
-    may also go back, at up to the drag's speed: the blade first backs off until the bed's load
-    equals the push, and a bed that gives way then lets it on.
+    The lines (``along``, CREEP_LINES; docs/fidelity.md, session 25 for the drag's):
+
+    - ``"penetrate"``: from the plan's start down the penetration's line.
+    - ``"drag"``: the plan's penetration is first commanded pose by pose (stiffly, to its full
+      depth, as :func:`penetrate_and_hold` does), then the push goes along the drag, level at
+      depth. The stiff penetration leaves the blade loaded along the drag too (it goes in
+      towards the drag), often past the push, so along the drag the command may also go back,
+      at up to the drag's speed: the blade backs off until the load equals the push. The grains
+      ahead were then loaded past the push first, which a granular bed remembers.
+    - ``"penetrate_then_drag"``: first the same push along the penetration's line, for the
+      same time (straight, unwatched, not read); then from where that left the blade, the push
+      along the drag's direction (level, for the drag's length, backing off as for ``"drag"``):
+      the drag of a blade that went only as deep as the push took it, as a run's RAIC
+      blade does, the bed never loaded past the push.
 
     With ``swivel``, the blade also swings about the vertical through its tip as the paper's
     swivel does (eq. 2: yaw ``heading + A sin(2 pi f t)``, t from the push's start), so that the
@@ -276,43 +285,87 @@ def creep_push(
         backend: a connected simulator backend, built as for :func:`stiff_push`.
         trial: trial index: start point and bed variant, as in a run.
         force_n: the constant push along the line (N).
-        duration_s: how long to push; the push ends early at the plan's penetration depth.
-        scoop: the scoop geometry and penetration.
+        duration_s: how long to push; the push ends early at the line's end.
+        scoop: the scoop geometry, penetration and drag.
         swivel: its ``swivel_amplitude_rad`` and ``swivel_frequency_hz`` swing the blade (the
             other fields are not used); None (or a zero amplitude) pushes straight.
         pstop: a protective stop (a run's, but at limits of its own) that reads the tool's raw
             wrench each period of the push, as the backend's does, from an estimate settled on
             what came before it (the hold before a penetration's push, the penetration before
             a drag's); it only records when it would have tripped, and the push goes on.
-        along: the plan's line pushed along, ``"penetrate"`` or ``"drag"`` (CREEP_LINES).
+        along: the line pushed along, one of CREEP_LINES.
 
     Returns:
         The load, the tip's speed along the line over the push's second half, and the depth.
 
     Raises:
         ValueError: ``duration_s`` is too short for a second half of two periods, ``along`` is
-            not a line of CREEP_LINES, or the plan has no drag to push along.
+            not one of CREEP_LINES, or the plan has no drag to push along.
     """
     periods = int(round(duration_s / CONTROL_PERIOD_S))
     if periods < 4:
         raise ValueError(f"a creep push of {duration_s} s is under 4 control periods")
     if along not in CREEP_LINES:
         raise ValueError(f"a creep push goes along one of {CREEP_LINES}, not {along!r}")
-    if along == "drag" and scoop.drag_length_m <= 0.0:
+    if along != "penetrate" and scoop.drag_length_m <= 0.0:
         raise ValueError("a creep push along the drag needs a plan with a drag (drag_length_m > 0)")
     traj = _prepared_plan(backend, trial, PrimitivesConfig(), scoop)
-    start, end = _creep_line(backend, traj, along)
-    speed_cap_m_s = scoop.penetrate_speed_m_s if along == "penetrate" else scoop.drag_speed_m_s
-    slowest_m_s = 0.0 if along == "penetrate" else -speed_cap_m_s
-    line = end[:3, 3] - start[:3, 3]
-    length_m = float(np.linalg.norm(line))
-    line /= length_m
+    start, penetration_m = _plan_line(traj, "penetrate")
+    down_only = (0.0, scoop.penetrate_speed_m_s)
+    if along == "penetrate":
+        return _push_along(
+            backend, start, penetration_m, force_n, periods, down_only, swivel, pstop
+        )[0]
+    back_or_on = (-scoop.drag_speed_m_s, scoop.drag_speed_m_s)
+    drag_start, drag_m = _plan_line(traj, "drag")
+    if along == "drag":
+        first_drag = int(np.flatnonzero(traj.phase_index == PHASES.index("drag"))[0])
+        for pose in traj.poses[:first_drag]:
+            backend.command(pose)
+    else:  # penetrate_then_drag: the drag starts where the push along the penetration rested
+        _, drag_start = _push_along(backend, start, penetration_m, force_n, periods, down_only)
+    return _push_along(backend, drag_start, drag_m, force_n, periods, back_or_on, swivel, pstop)[0]
+
+
+def _plan_line(traj: Trajectory, phase: str) -> tuple[np.ndarray, np.ndarray]:
+    """The plan's straight line through phase ``phase``: the pose it starts from (the one before
+    the phase's first, or the plan's first) and the vector to the phase's last pose (m)."""
+    index = np.flatnonzero(traj.phase_index == PHASES.index(phase))
+    start = traj.poses[max(int(index[0]) - 1, 0)]
+    return start, traj.poses[int(index[-1])][:3, 3] - start[:3, 3]
+
+
+def _push_along(
+    backend: SimBackend,
+    start: np.ndarray,
+    line_m: np.ndarray,
+    force_n: float,
+    periods: int,
+    speed_range_m_s: tuple[float, float],
+    swivel: PrimitivesConfig | None = None,
+    pstop: ProtectiveStop | None = None,
+) -> tuple[CreepResult, np.ndarray]:
+    """The damper-only admittance of :func:`creep_push` along one line.
+
+    Args:
+        backend: the backend, its blade at (or near) ``start``.
+        start: the pose (4x4) the line starts from; its orientation is held (turned by the swing).
+        line_m: the line, from ``start``'s position to its end (m).
+        force_n, swivel, pstop: as for :func:`creep_push`.
+        periods: control periods to push for at most.
+        speed_range_m_s: the slowest (negative: back along the line) and fastest commanded speed.
+
+    Returns:
+        The push's result, and the last pose commanded (``start`` if none was).
+    """
+    length_m = float(np.linalg.norm(line_m))
+    line = line_m / length_m
     yaw_rad = swivel_yaw_rad(swivel, periods)
     advance_m, loads, norms, tip_along_m = 0.0, [], [], []
-    stopped, pstop_s = False, None
+    stopped, pstop_s, pose = False, None, start
     if pstop is not None:
         pstop.reset()
-        # The hold before the push has settled the estimate on the hold's load (prepare_hold_s is
+        # What came before the push has settled the estimate on its load (prepare_hold_s is
         # many of its time constants); the push's own periods are checked from the first on.
         pstop.estimate = np.array(backend.raw_wrench, dtype=float)
 
@@ -323,13 +376,13 @@ def creep_push(
 
     for k in range(periods):
         observation = backend.read()
-        if k > 0:  # the wrench read at k = 0 is the hold's, already in the estimate
+        if k > 0:  # the wrench read at k = 0 is what came before, already in the estimate
             watch(k)
         load = -float(observation.wrench[:3] @ line)
         loads.append(load)
         norms.append(float(np.linalg.norm(observation.wrench[:3])))
         tip_along_m.append(float((observation.pose[:3, 3] - start[:3, 3]) @ line))
-        speed = np.clip((force_n - load) / CREEP_DAMPING_NS_PER_M, slowest_m_s, speed_cap_m_s)
+        speed = np.clip((force_n - load) / CREEP_DAMPING_NS_PER_M, *speed_range_m_s)
         advance_m += float(speed) * CONTROL_PERIOD_S
         if advance_m >= length_m:
             stopped = True
@@ -343,7 +396,7 @@ def creep_push(
     half = len(tip_along_m) // 2
     tip = np.array(tip_along_m[half:])
     elapsed_s = (len(tip) - 1) * CONTROL_PERIOD_S
-    return CreepResult(
+    result = CreepResult(
         force_n=force_n,
         load_n=float(np.median(loads[half:])),
         speed_mm_s=float((tip[-1] - tip[0]) / elapsed_s * 1e3),
@@ -353,30 +406,7 @@ def creep_push(
         norm_peak_n=float(np.max(norms[half:])),
         pstop_s=pstop_s,
     )
-
-
-def _creep_line(backend: SimBackend, traj: Trajectory, along: str) -> tuple[np.ndarray, np.ndarray]:
-    """The start and end poses of the plan's line that a creep push goes along.
-
-    For the drag, the penetration is commanded first, pose by pose, so that the blade is at the
-    drag's start, at depth, when the push begins.
-
-    Args:
-        backend: the backend, its scoop prepared at ``traj``'s start.
-        traj: the planned PDS scoop.
-        along: ``"penetrate"`` or ``"drag"``.
-
-    Returns:
-        The line's start and end poses (4x4) on the plan.
-    """
-    phase = PHASES.index(along)
-    last = int(np.flatnonzero(traj.phase_index == phase)[-1])
-    if along == "penetrate":
-        return traj.poses[0], traj.poses[last]
-    first = int(np.flatnonzero(traj.phase_index == phase)[0])
-    for i in range(first):
-        backend.command(traj.poses[i])
-    return traj.poses[first - 1], traj.poses[last]
+    return result, pose
 
 
 def swivel_yaw_rad(swivel: PrimitivesConfig | None, periods: int) -> np.ndarray:
@@ -540,8 +570,9 @@ def _parser() -> argparse.ArgumentParser:
         "--creep-along",
         choices=CREEP_LINES,
         default="penetrate",
-        help="the plan's line the creep pushes go along: down the penetration from the start "
-        "(default), or along the drag at depth after a stiff penetration",
+        help="the line the creep pushes go along: down the penetration from the start "
+        "(default), along the drag at depth after a stiff penetration, or along the drag from "
+        "where the same push down the penetration rested the blade",
     )
     parser.add_argument(
         "--creep-swivel",
