@@ -390,7 +390,15 @@ def test_the_engine_options_set_the_backends_fields_and_leave_the_rest_at_its_de
             ]
         )
     )
-    assert given == {"friction_erp": 1.0, "solver_iterations": 50, "warm_starting_factor": 0.95}
+    # Without --arm the probe's arm is the ideal servo with rigid joints: the tip keeps to the
+    # command.
+    ideal = {"servo_lookahead_s": None, "joint_stiffness_nm_per_rad": None}
+    assert given == {
+        "friction_erp": 1.0,
+        "solver_iterations": 50,
+        "warm_starting_factor": 0.95,
+        **ideal,
+    }
     paired = backend_settings(
         _parser().parse_args(
             [
@@ -408,14 +416,30 @@ def test_the_engine_options_set_the_backends_fields_and_leave_the_rest_at_its_de
         "solver_iterations": 100,
         "bed_solver_iterations": 50,
         "pstop_load_time_constant_s": 0.2,
+        **ideal,
     }
-    assert backend_settings(_parser().parse_args(["gravel"])) == {}
+    assert backend_settings(_parser().parse_args(["gravel"])) == ideal
     off = backend_settings(
         _parser().parse_args(
             ["gravel", "--no-friction-anchors", "--scoop-wall-front-height-m", "0"]
         )
     )
-    assert off == {"friction_anchors": False, "scoop_wall_front_height_m": 0.0}
+    assert off == {"friction_anchors": False, "scoop_wall_front_height_m": 0.0, **ideal}
+    # --arm keeps a run's servoL model and compliant joints, at the backend's settings or these.
+    assert backend_settings(_parser().parse_args(["gravel", "--arm"])) == {}
+    run_arm = backend_settings(
+        _parser().parse_args(
+            ["gravel", "--arm", "--servo-lookahead-s", "0.03", "--servo-gain", "2000"]
+            + ["--approach-stop-force-n", "5"]
+        )
+    )
+    assert run_arm == {
+        "servo_lookahead_s": 0.03,
+        "servo_gain": 2000.0,
+        "approach_stop_force_n": 5.0,
+    }
+    arm = SimBackendConfig(**run_arm)
+    assert arm.joint_stiffness_nm_per_rad == SimBackendConfig().joint_stiffness_nm_per_rad
     config = SimBackendConfig(**given)
     assert (config.friction_erp, config.solver_iterations, config.warm_starting_factor) == (
         1.0,
@@ -426,6 +450,15 @@ def test_the_engine_options_set_the_backends_fields_and_leave_the_rest_at_its_de
         SimBackendConfig(
             **backend_settings(_parser().parse_args(["gravel", "--friction-erp", "1.5"]))
         )
+
+
+def test_a_servo_setting_without_a_runs_arm_is_refused(capsys):
+    with pytest.raises(SystemExit) as stopped:
+        main(["gravel", "--servo-gain", "2000"])
+    assert stopped.value.code == 2
+    assert "--servo-lookahead-s and --servo-gain set a run's arm: give --arm too" in (
+        capsys.readouterr().err
+    )
 
 
 def test_a_swing_without_a_creep_push_is_refused_before_any_bed_is_poured(capsys):

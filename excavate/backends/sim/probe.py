@@ -56,6 +56,14 @@ a run's lagging blade drags)::
     python -m excavate.backends.sim.probe gravel --trials 0 --creep-n 40 --creep-s 4 \
         --creep-along drag --depth-m 0.03 --scoop-wall-front-height-m 0
 
+``--arm`` keeps a run's arm instead of the ideal servo and rigid joints: the servoL model
+(``--servo-lookahead-s``, ``--servo-gain``) and the joints' compliance, so that a push meets the
+bed through the arm a run's controller drives; ``--approach-stop-force-n`` guards the descent
+onto the start pose as a run's can (docs/fidelity.md, session 26)::
+
+    python -m excavate.backends.sim.probe gravel --trials 0 1 --creep-n 40 --creep-s 4 \
+        --creep-along penetrate_then_drag --arm --servo-lookahead-s 0.03 --servo-gain 2000
+
 ``--hold-s`` penetrates (PDS) and then holds the last pose that long: a real jam keeps its load
 when the blade stops, so the load during the hold shows whether the bed creeps away from a
 stalled scoop (docs/fidelity.md, session 11)::
@@ -211,17 +219,23 @@ def load_by_depth(
 CREEP_DAMPING_NS_PER_M = ImpedanceConfig().damping_linear_ns_m
 #: The lines a creep push can go along (``creep_push``'s ``along``).
 CREEP_LINES = ("penetrate", "drag", "penetrate_then_drag")
+#: How the probe's printout names each line.
+CREEP_LINE_WORDS = {
+    "penetrate": "along the penetration",
+    "drag": "along the drag",
+    "penetrate_then_drag": "down the penetration, then along the drag",
+}
 
 
 @dataclass(frozen=True)
 class CreepResult:
-    """A blade pushed along the penetration's line by a constant force.
+    """A blade pushed along one line (``creep_push``'s ``along``) by a constant force.
 
     Attributes:
         force_n: the push.
         load_n: median load against the push over the push's second half.
         speed_mm_s: mean speed of the measured tip along the line over the second half: how
-            fast the bed lets the blade in under the push (about 0 where a bed holds it).
+            fast the bed lets the blade on under the push (about 0 where a bed holds it).
         depth_m: the tip's depth below the bed's nominal surface at the end.
         reached_line_end: True if the push ended early, at the line's end (the plan's
             penetration depth, or the end of its drag).
@@ -549,6 +563,30 @@ def _parser() -> argparse.ArgumentParser:
         help="the side walls' height at the cutting edge (default: the backend's, rectangular)",
     )
     parser.add_argument(
+        "--arm",
+        action="store_true",
+        help="keep a run's arm: the servoL model and the joints' compliance (default: the ideal "
+        "servo and rigid joints, so that the tip keeps to the command)",
+    )
+    parser.add_argument(
+        "--servo-lookahead-s",
+        type=positive_float,
+        default=None,
+        help="with --arm: servoL's lookahead time (default: the backend's)",
+    )
+    parser.add_argument(
+        "--servo-gain",
+        type=positive_float,
+        default=None,
+        help="with --arm: servoL's gain (default: the backend's)",
+    )
+    parser.add_argument(
+        "--approach-stop-force-n",
+        type=positive_float,
+        default=None,
+        help="the guarded descent onto the start pose: stop at this load (default: unguarded)",
+    )
+    parser.add_argument(
         "--depth-m",
         type=positive_float,
         default=None,
@@ -621,6 +659,9 @@ def backend_settings(args: argparse.Namespace) -> dict[str, object]:
             ("friction_erp", args.friction_erp),
             ("warm_starting_factor", args.warm_starting_factor),
             ("pstop_load_time_constant_s", args.pstop_load_time_constant_s),
+            ("servo_lookahead_s", args.servo_lookahead_s),
+            ("servo_gain", args.servo_gain),
+            ("approach_stop_force_n", args.approach_stop_force_n),
         )
         if value is not None
     }
@@ -628,6 +669,8 @@ def backend_settings(args: argparse.Namespace) -> dict[str, object]:
         settings["friction_anchors"] = False
     if args.scoop_wall_front_height_m is not None:
         settings["scoop_wall_front_height_m"] = args.scoop_wall_front_height_m
+    if not args.arm:  # the ideal servo and rigid joints: the tip keeps to the command
+        settings.update(servo_lookahead_s=None, joint_stiffness_nm_per_rad=None)
     return settings
 
 
@@ -639,6 +682,8 @@ def main(argv: list[str] | None = None) -> None:
         parser.error("--creep-swivel swings the creep pushes: give --creep-n too")
     if args.creep_along != "penetrate" and args.creep_n is None:
         parser.error("--creep-along sets the creep pushes' line: give --creep-n too")
+    if not args.arm and (args.servo_lookahead_s is not None or args.servo_gain is not None):
+        parser.error("--servo-lookahead-s and --servo-gain set a run's arm: give --arm too")
     try:
         scoop = probe_scoop(args)
     except ValidationError as exc:
@@ -650,13 +695,7 @@ def main(argv: list[str] | None = None) -> None:
     for margin in args.margin_m:
         for radius in args.activation_m:
             r = None if radius == "none" else float(radius)
-            config = SimBackendConfig(
-                bed_margin_m=margin,
-                activation_radius_m=r,
-                servo_lookahead_s=None,
-                joint_stiffness_nm_per_rad=None,
-                **settings,
-            )
+            config = SimBackendConfig(bed_margin_m=margin, activation_radius_m=r, **settings)
             backend = SimBackend(config, load_terrain(args.terrain), NO_PSTOP, 0.0, cache)
             backend.connect()
             try:
@@ -766,11 +805,11 @@ def _print_creeps(
                 else "no P-stop"
             )
             print(
-                f"{bed} trial {trial} creep push along the {along} {force:g} N {how} for "
+                f"{bed} trial {trial} creep push {CREEP_LINE_WORDS[along]} {force:g} N {how} for "
                 f"{duration_s:g} s: load {creep.load_n:5.1f} N, tip {creep.speed_mm_s:5.2f} mm/s "
                 f"along the line over the second half, {creep.depth_m * 100:4.1f} cm deep; force "
                 f"norm median {creep.norm_median_n:5.1f} N, peak {creep.norm_peak_n:5.1f} N; {stop}"
-                + (f" (reached the {along}'s end)" if creep.reached_line_end else ""),
+                + (" (reached the line's end)" if creep.reached_line_end else ""),
                 flush=True,
             )
 
