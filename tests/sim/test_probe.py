@@ -341,6 +341,36 @@ def test_a_push_then_drag_drags_from_where_the_push_rested_the_blade_at_its_dept
     np.testing.assert_allclose(drag[:, 1:], np.broadcast_to(rested[1:], (len(drag), 2)), atol=2e-6)
 
 
+def test_a_drag_pressed_down_sinks_until_the_bed_pushes_up_with_the_press():
+    # As above, the push along the penetration rests 1 cm + 4.6 mm down; pressed down with
+    # 30 N along the drag, the blade sinks on until the floor's spring pushes up with 30 N.
+    bed = _WallBed(wall_depth_m=0.01, stiffness_n_per_m=5000.0)
+    creep = creep_push(
+        bed,
+        trial=0,
+        force_n=20.0,
+        duration_s=2.0,
+        scoop=SHORT,
+        along="penetrate_then_drag",
+        press_n=30.0,
+    )
+    assert creep.depth_m == pytest.approx(0.01 + 30.0 / 5000.0, rel=1e-4)
+    # Nothing resists the drag itself: it still goes at the drag's speed to its end.
+    assert creep.reached_line_end and creep.speed_mm_s == pytest.approx(50.0, rel=1e-6)
+    # Held level (no press), the same drag keeps the rested depth.
+    level = creep_push(
+        _WallBed(0.01, 5000.0),
+        trial=0,
+        force_n=20.0,
+        duration_s=2.0,
+        scoop=SHORT,
+        along="penetrate_then_drag",
+    )
+    assert level.depth_m == pytest.approx(0.01 + 20.0 / (5000.0 * math.sin(math.pi / 3)), rel=1e-3)
+    with pytest.raises(ValueError, match="presses the blade down only along the drag"):
+        creep_push(bed, trial=0, force_n=20.0, duration_s=1.0, scoop=SHORT, press_n=30.0)
+
+
 def test_a_creep_push_needs_a_line_of_the_plan_and_a_drag_to_push_along():
     bed = _PlaneBed(wall_x_m=1.0, stiffness_n_per_m=5000.0)
     with pytest.raises(ValueError, match="one of .*, not 'scoop'"):
@@ -450,6 +480,13 @@ def test_the_engine_options_set_the_backends_fields_and_leave_the_rest_at_its_de
         SimBackendConfig(
             **backend_settings(_parser().parse_args(["gravel", "--friction-erp", "1.5"]))
         )
+
+
+def test_a_press_without_a_drag_is_refused(capsys):
+    with pytest.raises(SystemExit) as stopped:
+        main(["gravel", "--creep-n", "20", "--creep-press-n", "30"])
+    assert stopped.value.code == 2
+    assert "--creep-press-n presses the blade down along the drag" in capsys.readouterr().err
 
 
 def test_a_servo_setting_without_a_runs_arm_is_refused(capsys):

@@ -50,7 +50,9 @@ drag, level at depth, the phase in which a run's RAIC holds the blade at a load 
 P-stop's (docs/fidelity.md, session 25). The stiff penetration loads the grains ahead past the
 push first; ``--creep-along penetrate_then_drag`` instead pushes down the penetration with the
 same force and time and then drags from where the blade rested, as deep as the push took it, as a
-run's RAIC blade does. ``--depth-m`` sets the plan's depth for every push (the drag at 3 cm: where
+run's RAIC blade does; with ``--creep-press-n`` the drag also presses the blade down with a
+constant force (a damper on the vertical too) instead of holding it level, so that it rides up
+or sinks as a run's compliant blade can. ``--depth-m`` sets the plan's depth for every push (the drag at 3 cm: where
 a run's lagging blade drags)::
 
     python -m excavate.backends.sim.probe gravel --trials 0 --creep-n 40 --creep-s 4 \
@@ -264,6 +266,7 @@ def creep_push(
     swivel: PrimitivesConfig | None = None,
     pstop: ProtectiveStop | None = None,
     along: str = "penetrate",
+    press_n: float | None = None,
 ) -> CreepResult:
     """Push the blade along a line of the plan with a constant force, and read its creep.
 
@@ -308,19 +311,26 @@ def creep_push(
             what came before it (the hold before a penetration's push, the penetration before
             a drag's); it only records when it would have tripped, and the push goes on.
         along: the line pushed along, one of CREEP_LINES.
+        press_n: along the drag, also press the blade down with this constant force, through
+            the same damper on the vertical (the bed's push up against it; the speed capped at
+            the drag's), so that the blade finds its depth as a run's compliant one does, rather
+            than being held level; None: level.
 
     Returns:
         The load, the tip's speed along the line over the push's second half, and the depth.
 
     Raises:
         ValueError: ``duration_s`` is too short for a second half of two periods, ``along`` is
-            not one of CREEP_LINES, or the plan has no drag to push along.
+            not one of CREEP_LINES, the plan has no drag to push along, or ``press_n`` is
+            given for a push along the penetration.
     """
     periods = int(round(duration_s / CONTROL_PERIOD_S))
     if periods < 4:
         raise ValueError(f"a creep push of {duration_s} s is under 4 control periods")
     if along not in CREEP_LINES:
         raise ValueError(f"a creep push goes along one of {CREEP_LINES}, not {along!r}")
+    if along == "penetrate" and press_n is not None:
+        raise ValueError("a creep push presses the blade down only along the drag")
     if along != "penetrate" and scoop.drag_length_m <= 0.0:
         raise ValueError("a creep push along the drag needs a plan with a drag (drag_length_m > 0)")
     traj = _prepared_plan(backend, trial, PrimitivesConfig(), scoop)
@@ -338,7 +348,9 @@ def creep_push(
             backend.command(pose)
     else:  # penetrate_then_drag: the drag starts where the push along the penetration rested
         _, drag_start = _push_along(backend, start, penetration_m, force_n, periods, down_only)
-    return _push_along(backend, drag_start, drag_m, force_n, periods, back_or_on, swivel, pstop)[0]
+    return _push_along(
+        backend, drag_start, drag_m, force_n, periods, back_or_on, swivel, pstop, press_n
+    )[0]
 
 
 def _plan_line(traj: Trajectory, phase: str) -> tuple[np.ndarray, np.ndarray]:
@@ -358,6 +370,7 @@ def _push_along(
     speed_range_m_s: tuple[float, float],
     swivel: PrimitivesConfig | None = None,
     pstop: ProtectiveStop | None = None,
+    press_n: float | None = None,
 ) -> tuple[CreepResult, np.ndarray]:
     """The damper-only admittance of :func:`creep_push` along one line.
 
@@ -365,7 +378,7 @@ def _push_along(
         backend: the backend, its blade at (or near) ``start``.
         start: the pose (4x4) the line starts from; its orientation is held (turned by the swing).
         line_m: the line, from ``start``'s position to its end (m).
-        force_n, swivel, pstop: as for :func:`creep_push`.
+        force_n, swivel, pstop, press_n: as for :func:`creep_push`.
         periods: control periods to push for at most.
         speed_range_m_s: the slowest (negative: back along the line) and fastest commanded speed.
 
@@ -375,7 +388,8 @@ def _push_along(
     length_m = float(np.linalg.norm(line_m))
     line = line_m / length_m
     yaw_rad = swivel_yaw_rad(swivel, periods)
-    advance_m, loads, norms, tip_along_m = 0.0, [], [], []
+    advance_m, sink_m, loads, norms, tip_along_m = 0.0, 0.0, [], [], []
+    sink_cap_m_s = max(abs(v) for v in speed_range_m_s)
     stopped, pstop_s, pose = False, None, start
     if pstop is not None:
         pstop.reset()
@@ -398,12 +412,16 @@ def _push_along(
         tip_along_m.append(float((observation.pose[:3, 3] - start[:3, 3]) @ line))
         speed = np.clip((force_n - load) / CREEP_DAMPING_NS_PER_M, *speed_range_m_s)
         advance_m += float(speed) * CONTROL_PERIOD_S
+        if press_n is not None:  # the same damper down the vertical: the bed's push up against it
+            sink = (press_n - float(observation.wrench[2])) / CREEP_DAMPING_NS_PER_M
+            sink_m += float(np.clip(sink, -sink_cap_m_s, sink_cap_m_s)) * CONTROL_PERIOD_S
         if advance_m >= length_m:
             stopped = True
             break
         pose = start.copy()
         pose[:3, :3] = rot_z(float(yaw_rad[k + 1])) @ start[:3, :3]  # the plan's Rz(swivel) R
         pose[:3, 3] += advance_m * line
+        pose[2, 3] -= sink_m
         backend.command(pose)
     else:
         watch(periods)  # the last command's period
@@ -613,6 +631,13 @@ def _parser() -> argparse.ArgumentParser:
         "where the same push down the penetration rested the blade",
     )
     parser.add_argument(
+        "--creep-press-n",
+        type=positive_float,
+        default=None,
+        help="along the drag, also press the blade down with this force instead of holding it "
+        "level (needs --creep-along drag or penetrate_then_drag)",
+    )
+    parser.add_argument(
         "--creep-swivel",
         type=positive_float,
         nargs="*",
@@ -682,6 +707,8 @@ def main(argv: list[str] | None = None) -> None:
         parser.error("--creep-swivel swings the creep pushes: give --creep-n too")
     if args.creep_along != "penetrate" and args.creep_n is None:
         parser.error("--creep-along sets the creep pushes' line: give --creep-n too")
+    if args.creep_press_n is not None and args.creep_along == "penetrate":
+        parser.error("--creep-press-n presses the blade down along the drag: give --creep-along")
     if not args.arm and (args.servo_lookahead_s is not None or args.servo_gain is not None):
         parser.error("--servo-lookahead-s and --servo-gain set a run's arm: give --arm too")
     try:
@@ -712,6 +739,7 @@ def main(argv: list[str] | None = None) -> None:
                             swings,
                             args.creep_along,
                             scoop,
+                            args.creep_press_n,
                         )
                         continue
                     if args.hold_s is not None:
@@ -775,10 +803,11 @@ def _print_creeps(
     swings: tuple[PrimitivesConfig | None, ...],
     along: str = "penetrate",
     scoop: ScoopConfig = PAPER_SCOOP,
+    press_n: float | None = None,
 ) -> None:
-    """Creep-push trial ``trial`` along the plan's line ``along`` with each force and swing,
-    printing load, speed and depth, and whether a run's protective stop at the paper's limits
-    (60 N, 10 Nm) would have tripped.
+    """Creep-push trial ``trial`` along the line ``along`` with each force and swing (pressed
+    down along the drag with ``press_n``, if given), printing load, speed and depth, and whether
+    a run's protective stop at the paper's limits (60 N, 10 Nm) would have tripped.
 
     ``bed`` names the terrain, patch margin and freezing radius, as every line of the probe does.
     """
@@ -797,8 +826,11 @@ def _print_creeps(
                 swivel=swivel,
                 pstop=paper_stop,
                 along=along,
+                press_n=press_n,
             )
             how = f"swinging at {swivel.swivel_frequency_hz:g} Hz" if swivel else "straight"
+            if press_n is not None:
+                how += f", pressed down with {press_n:g} N"
             stop = (
                 f"a run's P-stop would trip at {creep.pstop_s:.2f} s"
                 if creep.pstop_s is not None
