@@ -308,6 +308,22 @@ def test_a_creep_push_along_the_drag_backs_off_a_blade_the_penetration_left_load
     assert abs(creep.speed_mm_s) < 0.01
 
 
+def test_a_run_in_drives_the_blade_past_where_the_push_would_rest_and_then_never_backs_off():
+    plan = plan_scoop(SHORT, PrimitivesConfig(), SHORT.start_points_m[0])
+    start_x = plan.poses[np.flatnonzero(plan.phase_index == 1)[0] - 1][0, 3]
+    # A wall 1 cm into the drag would hold a 20 N push 4 mm into it; the 2 cm run-in drives the
+    # blade 1 cm into it (50 N), and the push, which may slow the blade but not turn it back,
+    # leaves it there.
+    bed = _PlaneBed(wall_x_m=start_x + 0.01, stiffness_n_per_m=5000.0)
+    creep = creep_push(
+        bed, trial=0, force_n=20.0, duration_s=2.0, scoop=SHORT, along="drag", run_in_m=0.02
+    )
+    # (to within the one step at the drag's speed that crosses the run-in's end: 0.1 mm)
+    assert bed.commanded[-1][0, 3] == pytest.approx(start_x + 0.02, abs=1.1e-4)
+    assert creep.load_n == pytest.approx(50.0, abs=0.6)
+    assert abs(creep.speed_mm_s) < 0.01
+
+
 def test_a_creep_push_along_a_drag_that_gives_way_goes_at_the_drag_speed_to_its_end():
     slow = SHORT.model_copy(update={"drag_speed_m_s": 0.02})
     creep = creep_push(
@@ -367,7 +383,9 @@ def test_a_drag_pressed_down_sinks_until_the_bed_pushes_up_with_the_press():
         along="penetrate_then_drag",
     )
     assert level.depth_m == pytest.approx(0.01 + 20.0 / (5000.0 * math.sin(math.pi / 3)), rel=1e-3)
-    with pytest.raises(ValueError, match="presses the blade down only along the drag"):
+    with pytest.raises(
+        ValueError, match="presses the blade down or runs it in only along the drag"
+    ):
         creep_push(bed, trial=0, force_n=20.0, duration_s=1.0, scoop=SHORT, press_n=30.0)
 
 
@@ -486,7 +504,7 @@ def test_a_press_without_a_drag_is_refused(capsys):
     with pytest.raises(SystemExit) as stopped:
         main(["gravel", "--creep-n", "20", "--creep-press-n", "30"])
     assert stopped.value.code == 2
-    assert "--creep-press-n presses the blade down along the drag" in capsys.readouterr().err
+    assert "--creep-press-n and --creep-run-in-m act along the drag" in capsys.readouterr().err
 
 
 def test_a_servo_setting_without_a_runs_arm_is_refused(capsys):

@@ -267,6 +267,7 @@ def creep_push(
     pstop: ProtectiveStop | None = None,
     along: str = "penetrate",
     press_n: float | None = None,
+    run_in_m: float = 0.0,
 ) -> CreepResult:
     """Push the blade along a line of the plan with a constant force, and read its creep.
 
@@ -315,6 +316,10 @@ def creep_push(
             the same damper on the vertical (the bed's push up against it; the speed capped at
             the drag's), so that the blade finds its depth as a run's compliant one does, rather
             than being held level; None: level.
+        run_in_m: along the drag, first drive the blade this far at the drag's speed whatever
+            the load (stiffly, as a run's moving blade is), and only then push with ``force_n``,
+            never backing off: whether a blade already moving keeps going under a push that
+            holds one started from rest. 0: no run-in.
 
     Returns:
         The load, the tip's speed along the line over the push's second half, and the depth.
@@ -329,8 +334,8 @@ def creep_push(
         raise ValueError(f"a creep push of {duration_s} s is under 4 control periods")
     if along not in CREEP_LINES:
         raise ValueError(f"a creep push goes along one of {CREEP_LINES}, not {along!r}")
-    if along == "penetrate" and press_n is not None:
-        raise ValueError("a creep push presses the blade down only along the drag")
+    if along == "penetrate" and (press_n is not None or run_in_m > 0.0):
+        raise ValueError("a creep push presses the blade down or runs it in only along the drag")
     if along != "penetrate" and scoop.drag_length_m <= 0.0:
         raise ValueError("a creep push along the drag needs a plan with a drag (drag_length_m > 0)")
     traj = _prepared_plan(backend, trial, PrimitivesConfig(), scoop)
@@ -340,7 +345,8 @@ def creep_push(
         return _push_along(
             backend, start, penetration_m, force_n, periods, down_only, swivel, pstop
         )[0]
-    back_or_on = (-scoop.drag_speed_m_s, scoop.drag_speed_m_s)
+    # After a run-in the blade is moving: it may slow down to rest, not back off.
+    back_or_on = (0.0 if run_in_m > 0.0 else -scoop.drag_speed_m_s, scoop.drag_speed_m_s)
     drag_start, drag_m = _plan_line(traj, "drag")
     if along == "drag":
         first_drag = int(np.flatnonzero(traj.phase_index == PHASES.index("drag"))[0])
@@ -349,7 +355,7 @@ def creep_push(
     else:  # penetrate_then_drag: the drag starts where the push along the penetration rested
         _, drag_start = _push_along(backend, start, penetration_m, force_n, periods, down_only)
     return _push_along(
-        backend, drag_start, drag_m, force_n, periods, back_or_on, swivel, pstop, press_n
+        backend, drag_start, drag_m, force_n, periods, back_or_on, swivel, pstop, press_n, run_in_m
     )[0]
 
 
@@ -371,6 +377,7 @@ def _push_along(
     swivel: PrimitivesConfig | None = None,
     pstop: ProtectiveStop | None = None,
     press_n: float | None = None,
+    run_in_m: float = 0.0,
 ) -> tuple[CreepResult, np.ndarray]:
     """The damper-only admittance of :func:`creep_push` along one line.
 
@@ -378,7 +385,7 @@ def _push_along(
         backend: the backend, its blade at (or near) ``start``.
         start: the pose (4x4) the line starts from; its orientation is held (turned by the swing).
         line_m: the line, from ``start``'s position to its end (m).
-        force_n, swivel, pstop, press_n: as for :func:`creep_push`.
+        force_n, swivel, pstop, press_n, run_in_m: as for :func:`creep_push`.
         periods: control periods to push for at most.
         speed_range_m_s: the slowest (negative: back along the line) and fastest commanded speed.
 
@@ -410,7 +417,10 @@ def _push_along(
         loads.append(load)
         norms.append(float(np.linalg.norm(observation.wrench[:3])))
         tip_along_m.append(float((observation.pose[:3, 3] - start[:3, 3]) @ line))
-        speed = np.clip((force_n - load) / CREEP_DAMPING_NS_PER_M, *speed_range_m_s)
+        if 0.0 <= advance_m < run_in_m:  # the run-in: at the fastest speed, whatever the load
+            speed = speed_range_m_s[1]
+        else:
+            speed = np.clip((force_n - load) / CREEP_DAMPING_NS_PER_M, *speed_range_m_s)
         advance_m += float(speed) * CONTROL_PERIOD_S
         if press_n is not None:  # the same damper down the vertical: the bed's push up against it
             sink = (press_n - float(observation.wrench[2])) / CREEP_DAMPING_NS_PER_M
@@ -638,6 +648,13 @@ def _parser() -> argparse.ArgumentParser:
         "level (needs --creep-along drag or penetrate_then_drag)",
     )
     parser.add_argument(
+        "--creep-run-in-m",
+        type=positive_float,
+        default=None,
+        help="along the drag, first drive the blade this far at the drag's speed, then push "
+        "(needs --creep-along drag or penetrate_then_drag)",
+    )
+    parser.add_argument(
         "--creep-swivel",
         type=positive_float,
         nargs="*",
@@ -707,8 +724,12 @@ def main(argv: list[str] | None = None) -> None:
         parser.error("--creep-swivel swings the creep pushes: give --creep-n too")
     if args.creep_along != "penetrate" and args.creep_n is None:
         parser.error("--creep-along sets the creep pushes' line: give --creep-n too")
-    if args.creep_press_n is not None and args.creep_along == "penetrate":
-        parser.error("--creep-press-n presses the blade down along the drag: give --creep-along")
+    if args.creep_along == "penetrate" and (
+        args.creep_press_n is not None or args.creep_run_in_m is not None
+    ):
+        parser.error(
+            "--creep-press-n and --creep-run-in-m act along the drag: give --creep-along too"
+        )
     if not args.arm and (args.servo_lookahead_s is not None or args.servo_gain is not None):
         parser.error("--servo-lookahead-s and --servo-gain set a run's arm: give --arm too")
     try:
@@ -740,6 +761,7 @@ def main(argv: list[str] | None = None) -> None:
                             args.creep_along,
                             scoop,
                             args.creep_press_n,
+                            args.creep_run_in_m or 0.0,
                         )
                         continue
                     if args.hold_s is not None:
@@ -804,9 +826,10 @@ def _print_creeps(
     along: str = "penetrate",
     scoop: ScoopConfig = PAPER_SCOOP,
     press_n: float | None = None,
+    run_in_m: float = 0.0,
 ) -> None:
     """Creep-push trial ``trial`` along the line ``along`` with each force and swing (pressed
-    down along the drag with ``press_n``, if given), printing load, speed and depth, and whether
+    down along the drag with ``press_n`` and run in for ``run_in_m``, if given), printing load, speed and depth, and whether
     a run's protective stop at the paper's limits (60 N, 10 Nm) would have tripped.
 
     ``bed`` names the terrain, patch margin and freezing radius, as every line of the probe does.
@@ -827,10 +850,13 @@ def _print_creeps(
                 pstop=paper_stop,
                 along=along,
                 press_n=press_n,
+                run_in_m=run_in_m,
             )
             how = f"swinging at {swivel.swivel_frequency_hz:g} Hz" if swivel else "straight"
             if press_n is not None:
                 how += f", pressed down with {press_n:g} N"
+            if run_in_m > 0.0:
+                how += f", after a {run_in_m * 100:g} cm run-in"
             stop = (
                 f"a run's P-stop would trip at {creep.pstop_s:.2f} s"
                 if creep.pstop_s is not None
