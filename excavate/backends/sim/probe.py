@@ -52,8 +52,10 @@ push first; ``--creep-along penetrate_then_drag`` instead pushes down the penetr
 same force and time and then drags from where the blade rested, as deep as the push took it, as a
 run's RAIC blade does; with ``--creep-press-n`` the drag also presses the blade down with a
 constant force (a damper on the vertical too) instead of holding it level, so that it rides up
-or sinks as a run's compliant blade can. ``--depth-m`` sets the plan's depth for every push (the drag at 3 cm: where
-a run's lagging blade drags)::
+or sinks as a run's compliant blade can, and with ``--creep-run-in-m`` the drag's first
+centimetres are driven at the drag's speed before the push takes over (a blade already moving).
+``--depth-m`` sets the plan's depth for every push (the drag at 3 cm: where a run's lagging blade
+drags)::
 
     python -m excavate.backends.sim.probe gravel --trials 0 --creep-n 40 --creep-s 4 \
         --creep-along drag --depth-m 0.03 --scoop-wall-front-height-m 0
@@ -326,8 +328,8 @@ def creep_push(
 
     Raises:
         ValueError: ``duration_s`` is too short for a second half of two periods, ``along`` is
-            not one of CREEP_LINES, the plan has no drag to push along, or ``press_n`` is
-            given for a push along the penetration.
+            not one of CREEP_LINES, the plan has no drag to push along, or ``press_n`` or
+            ``run_in_m`` is given for a push along the penetration.
     """
     periods = int(round(duration_s / CONTROL_PERIOD_S))
     if periods < 4:
@@ -829,8 +831,9 @@ def _print_creeps(
     run_in_m: float = 0.0,
 ) -> None:
     """Creep-push trial ``trial`` along the line ``along`` with each force and swing (pressed
-    down along the drag with ``press_n`` and run in for ``run_in_m``, if given), printing load, speed and depth, and whether
-    a run's protective stop at the paper's limits (60 N, 10 Nm) would have tripped.
+    down along the drag with ``press_n`` and run in for ``run_in_m``, if given), printing load,
+    speed and depth, and whether a run's protective stop at the paper's limits (60 N, 10 Nm)
+    would have tripped.
 
     ``bed`` names the terrain, patch margin and freezing radius, as every line of the probe does.
     """
