@@ -398,15 +398,6 @@ def test_a_creep_push_needs_a_line_of_the_plan_and_a_drag_to_push_along():
         creep_push(bed, trial=0, force_n=20.0, duration_s=1.0, scoop=no_drag, along="drag")
 
 
-def test_a_creep_line_without_a_creep_push_is_refused_before_any_bed_is_poured(capsys):
-    with pytest.raises(SystemExit) as stopped:
-        main(["gravel", "--creep-along", "drag"])
-    assert stopped.value.code == 2
-    assert "--creep-along sets the creep pushes' line: give --creep-n too" in (
-        capsys.readouterr().err
-    )
-
-
 def test_in_gravel_a_harder_creep_push_goes_in_farther(make_backend):
     backend = make_backend(
         "gravel", NO_PSTOP, servo_lookahead_s=None, joint_stiffness_nm_per_rad=None
@@ -500,27 +491,29 @@ def test_the_engine_options_set_the_backends_fields_and_leave_the_rest_at_its_de
         )
 
 
-def test_a_press_without_a_drag_is_refused(capsys):
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["--creep-swivel"], "--creep-swivel swings the creep pushes: give --creep-n too"),
+        (
+            ["--creep-along", "drag"],
+            "--creep-along sets the creep pushes' line: give --creep-n too",
+        ),
+        (
+            ["--creep-n", "20", "--creep-press-n", "30"],
+            "--creep-press-n and --creep-run-in-m act along the drag",
+        ),
+        (
+            ["--servo-gain", "2000"],
+            "--servo-lookahead-s and --servo-gain set a run's arm: give --arm too",
+        ),
+    ],
+)
+def test_an_option_without_what_it_needs_is_refused_before_any_bed_is_poured(argv, message, capsys):
     with pytest.raises(SystemExit) as stopped:
-        main(["gravel", "--creep-n", "20", "--creep-press-n", "30"])
+        main(["gravel", *argv])
     assert stopped.value.code == 2
-    assert "--creep-press-n and --creep-run-in-m act along the drag" in capsys.readouterr().err
-
-
-def test_a_servo_setting_without_a_runs_arm_is_refused(capsys):
-    with pytest.raises(SystemExit) as stopped:
-        main(["gravel", "--servo-gain", "2000"])
-    assert stopped.value.code == 2
-    assert "--servo-lookahead-s and --servo-gain set a run's arm: give --arm too" in (
-        capsys.readouterr().err
-    )
-
-
-def test_a_swing_without_a_creep_push_is_refused_before_any_bed_is_poured(capsys):
-    with pytest.raises(SystemExit) as stopped:
-        main(["gravel", "--creep-swivel"])
-    assert stopped.value.code == 2
-    assert "--creep-swivel swings the creep pushes: give --creep-n too" in capsys.readouterr().err
+    assert message in capsys.readouterr().err
 
 
 def test_the_creep_swings_are_straight_then_the_papers_swivel_at_each_frequency_asked_for():
