@@ -106,12 +106,38 @@ class TargetPolicy:
         return self.attractor
 
 
+class HeldAttractorPolicy(TargetPolicy):
+    """The condition's target policy until period ``hold_from``, then its attractor held still.
+
+    A diagnostic (``contacts.py --freeze-attractor-at-s``): with RAIC's attractor frozen part
+    way through the drag, does the bed bring the blade to rest against the spring, or let it on
+    to the attractor?
+    """
+
+    def __init__(self, controller: ImpedanceConfig | RAICConfig, hold_from: int) -> None:
+        super().__init__(controller)
+        self.hold_from = hold_from
+        self._period = 0
+
+    def reset(self, measured_pose: np.ndarray) -> None:
+        super().reset(measured_pose)
+        self._period = 0
+
+    def step(self, plan: list[float], plan_next: list[float], wrench: list[float]) -> list[float]:
+        """As :meth:`TargetPolicy.step` before period ``hold_from``; from it on, the attractor."""
+        self._period += 1
+        if self._period <= self.hold_from:
+            return super().step(plan, plan_next, wrench)
+        return self.attractor
+
+
 def run_scoop(
     backend: Backend,
     condition: Condition,
     trajectory: Trajectory,
     setup: ScoopSetup,
     on_period: Callable[[int, int], None] | None = None,
+    policy: TargetPolicy | None = None,
 ) -> ScoopResult:
     """Carry out one scoop on ``backend`` (which must be connected).
 
@@ -121,6 +147,8 @@ def run_scoop(
         trajectory: the planned tip trajectory, sampled at ``backend.control_period_s``.
         setup: what the backend needs to prepare the scoop.
         on_period: optional progress callback ``(i, n)``, called every 100 periods.
+        policy: where the spring pulls; by default the condition's (``TargetPolicy``). Only a
+            diagnostic passes its own (``contacts.py --freeze-attractor-at-s``).
 
     Returns:
         The measured result. Backend exceptions (unreachable pose, divergence) propagate; the
@@ -143,7 +171,7 @@ def run_scoop(
     wrench_buf = np.zeros((n_total, 6))
 
     admittance = AdmittanceController(ImpedanceGains.from_config(condition.controller), dt)
-    policy = TargetPolicy(condition.controller)
+    policy = policy or TargetPolicy(condition.controller)
     obs = backend.prepare_scoop(setup)
     admittance.reset(obs.pose)
     policy.reset(obs.pose)

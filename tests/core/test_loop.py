@@ -6,7 +6,7 @@ from fake_backend import FakeBackend
 
 from excavate.backends.base import ScoopSetup
 from excavate.config.experiment import Condition
-from excavate.control.loop import NonFiniteInputError, run_scoop
+from excavate.control.loop import HeldAttractorPolicy, NonFiniteInputError, run_scoop
 from excavate.trajectory import plan_scoop
 
 
@@ -67,3 +67,26 @@ def test_same_seed_same_result():
     a, _ = scoop(FakeBackend())
     b, _ = scoop(FakeBackend())
     np.testing.assert_array_equal(a.rows, b.rows)
+
+
+def test_a_held_attractor_is_the_run_s_until_it_is_held_and_still_after():
+    """The diagnostic policy (contacts.py --freeze-attractor-at-s) replays the scoop bit for bit
+    up to the freeze, then holds RAIC's attractor; in free space the spring pulls the tip onto
+    it."""
+    c = condition("raic")
+    traj = plan_scoop(c.scoop, c.primitives, (0.40, 0.0))
+    hold_from = int(round(traj.phase_start_s["drag"] / 0.002)) + 500  # a second into the drag
+    free = run_scoop(FakeBackend(drag_coeff=0.0), c, traj, setup_for(traj))
+    held = run_scoop(
+        FakeBackend(drag_coeff=0.0),
+        c,
+        traj,
+        setup_for(traj),
+        policy=HeldAttractorPolicy(c.controller, hold_from),
+    )
+    np.testing.assert_array_equal(held.rows[: hold_from + 1], free.rows[: hold_from + 1])
+    attractor = held.rows[hold_from:, 7:13]
+    assert np.all(attractor == attractor[0])
+    assert not np.array_equal(free.rows[-1, 7:10], attractor[0, :3])  # the run's went on
+    tip_end = held.rows[-1, 19:22]
+    assert np.linalg.norm(tip_end - attractor[0, :3]) < 1e-3

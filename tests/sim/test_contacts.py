@@ -11,6 +11,7 @@ from excavate.backends.sim.contacts import (
     PARTS,
     GrainContact,
     edge_load_per_grain,
+    hold_windows,
     scoop_part,
     write_grains,
     write_series,
@@ -108,3 +109,24 @@ def test_the_series_holds_each_periods_wrist_and_part_loads(tmp_path):
     assert float(rows[1]["wrist_z_n"]) == 6.0
     assert float(rows[0]["back_y_n"]) == -PARTS.index("back")
     assert len(rows[0]) == 2 + 3 * (1 + len(PARTS))
+
+
+def test_hold_windows_read_the_tip_s_speed_depth_and_the_spring_s_stretch():
+    """A tip at 10 mm/s along x that stops at the freeze, 5 cm behind a held attractor, 3 cm deep
+    under a 0.1 m surface: the windows before the freeze read 10 mm/s, those after 0."""
+    dt, hold_from = 0.002, 200
+    n = 400
+    rows = np.zeros((n, 31))
+    rows[:, 0] = np.arange(n) * dt
+    rows[:, 19] = 0.01 * np.minimum(np.arange(n), hold_from) * dt  # measured x
+    rows[:, 21] = 0.07  # measured z
+    rows[:, 13], rows[:, 15] = rows[:, 19], 0.07  # the command on the tip
+    rows[:, 7] = rows[:, 19] + 0.05  # attractor x, 5 cm ahead
+    rows[:, 9] = 0.04  # ... and 3 cm below
+    rows[:, 25], rows[:, 27] = -37.5, 22.5
+    windows = hold_windows(rows, hold_from, surface_z_m=0.10)
+    assert [w["t_s"] for w in windows] == pytest.approx([0.2, 0.3, 0.4, 0.5, 0.6, 0.7])
+    assert [w["tip_speed_x_mm_s"] for w in windows] == pytest.approx([10, 10, 0, 0, 0, 0])
+    for w in windows:
+        assert (w["depth_cm"], w["spring_x_cm"], w["spring_z_cm"]) == pytest.approx((3, 5, -3))
+        assert (w["force_x_n"], w["force_z_n"]) == pytest.approx((-37.5, 22.5))

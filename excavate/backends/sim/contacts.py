@@ -19,7 +19,10 @@ period to the next beside the sensor's band-limited reading::
 load through the primitives' cycles (docs/fidelity.md, session 18). ``--grains grains.csv`` writes
 every contact on the scoop in the 0.1 s before the P-stop (or the peak load, or ``--at-s T``),
 each with what its grain rests on and how fast it moves (``write_grains``), and prints the grains
-that carry the cutting edge then (docs/fidelity.md, session 19).
+that carry the cutting edge then (docs/fidelity.md, session 19). ``--freeze-attractor-at-s T``
+holds the controller's attractor still from scoop time T on and ends the replay ``--hold-s``
+after it, printing how the tip comes to rest against the spring, or does not: does the bed hold
+a blade that was moving at the run's load (docs/fidelity.md, session 27)?
 """
 
 from __future__ import annotations
@@ -34,6 +37,8 @@ import pybullet as p
 
 from excavate.backends.sim.scoop import ScoopGeometry
 from excavate.config.sim import CONTROL_PERIOD_S
+from excavate.control.loop import SETTLE_S
+from excavate.trajectory import Trajectory
 
 PARTS = ("edge", "bottom_under", "bottom_inside", "side", "back", "handle")
 #: Contacts this close behind the tip (and within a centimetre of the bottom plate) are the edge's.
@@ -44,6 +49,10 @@ GRAIN_WINDOW_PERIODS = 50
 EDGE_GRAINS_SHOWN = 5
 #: ... and each one's load this many periods (50 ms) before the window's end.
 EARLIER_PERIODS = 25
+#: ``--freeze-attractor-at-s`` prints the tip in windows of this many periods (0.1 s), from
+#: this many windows before the freeze.
+HOLD_WINDOW_PERIODS = 50
+HOLD_WINDOWS_BEFORE = 2
 
 
 def scoop_part(local: np.ndarray, geometry: ScoopGeometry) -> str:
@@ -215,15 +224,33 @@ def main(argv: list[str] | None = None) -> None:
         help="with --grains: the 0.1 s before this scoop time instead (to compare a scoop that "
         "stopped with the same scoop under another setting at the same moment)",
     )
+    parser.add_argument(
+        "--freeze-attractor-at-s",
+        type=float,
+        default=None,
+        help="hold the controller's attractor still from this scoop time on (RAIC's or, for "
+        "impedance control, the plan's), end the replay --hold-s after it and print how the tip "
+        "comes to rest against the spring",
+    )
+    parser.add_argument(
+        "--hold-s",
+        type=float,
+        default=1.5,
+        help="with --freeze-attractor-at-s: how long the attractor is held (s; default 1.5)",
+    )
     args = parser.parse_args(argv)
     if args.at_s is not None and args.grains is None:
         parser.error("--at-s needs --grains")
+    if args.freeze_attractor_at_s is not None and (
+        args.freeze_attractor_at_s <= 0 or args.hold_s <= 0
+    ):
+        parser.error("--freeze-attractor-at-s and --hold-s must be positive")
 
     from excavate.backends import make_backend
     from excavate.backends.base import Backend
     from excavate.backends.sim.backend import SimBackend
     from excavate.config.loader import load_experiment
-    from excavate.control.loop import run_scoop
+    from excavate.control.loop import HeldAttractorPolicy, run_scoop
     from excavate.runner import default_cache_dir, plan_for, scoop_setup, scoop_tasks
 
     loaded = load_experiment(args.config, args.sets)
@@ -258,7 +285,15 @@ def main(argv: list[str] | None = None) -> None:
     backend.connect()
     try:
         trajectory = plan_for(condition, task, Backend.control_period_s)
-        result = run_scoop(backend, condition, trajectory, scoop_setup(condition, task, trajectory))
+        setup = scoop_setup(condition, task, trajectory)
+        policy = None
+        if args.freeze_attractor_at_s is not None:
+            hold_from = int(round(args.freeze_attractor_at_s / Backend.control_period_s))
+            if hold_from >= len(trajectory.t_s):
+                parser.error("--freeze-attractor-at-s is after the scoop's end")
+            policy = HeldAttractorPolicy(condition.controller, hold_from)
+            trajectory = _plan_until(trajectory, hold_from, args.hold_s)
+        result = run_scoop(backend, condition, trajectory, setup, policy=policy)
         sizes_m = backend.grain_sizes_m()
     finally:
         backend.disconnect()
@@ -297,6 +332,71 @@ def main(argv: list[str] | None = None) -> None:
         window_t = [s[0] for s in scoop[start : at + 1]]
         write_grains(args.grains, window_t, periods[start : at + 1], sizes_m)
         _print_edge_grains(window_t, periods[start : at + 1], sizes_m)
+    if args.freeze_attractor_at_s is not None:
+        _print_hold(result.rows, hold_from, condition.scoop.surface_z_m)
+
+
+def _plan_until(trajectory: Trajectory, hold_from: int, hold_s: float) -> Trajectory:
+    """The plan's first samples: up to ``hold_s`` after sample ``hold_from``, less the hold on
+    the plan's last sample that ``run_scoop`` adds (``SETTLE_S``), so that the replay ends
+    ``hold_s`` (or, for a short hold, ``SETTLE_S``) after the freeze."""
+    extra = int(round(max(hold_s - SETTLE_S, 0.0) / CONTROL_PERIOD_S))
+    m = min(hold_from + extra + 1, len(trajectory.t_s))
+    return Trajectory(
+        t_s=trajectory.t_s[:m],
+        poses=trajectory.poses[:m],
+        phase_index=trajectory.phase_index[:m],
+        rpy_rad=trajectory.rpy_rad[:m],
+        phase_start_s=dict(trajectory.phase_start_s),
+    )
+
+
+def hold_windows(rows: np.ndarray, hold_from: int, surface_z_m: float) -> list[dict[str, float]]:
+    """The tip around and after the freeze, in 0.1 s windows (``HOLD_WINDOW_PERIODS``).
+
+    Args:
+        rows: a scoop's (n, 31) time series (``ScoopResult.rows``: t, then plan, attractor,
+            command and measured pose as [xyz, rotvec], then the wrench).
+        hold_from: the period from which the attractor was held.
+        surface_z_m: the bed's surface height.
+
+    Returns:
+        Per window: its start ``t_s``, the tip's speed along x (``tip_speed_x_mm_s``, from the
+        window's first to its last period) and its depth below the surface at the window's end
+        (``depth_cm``), the attractor ahead of the command along x and above it along z at the
+        end (the spring's stretch, ``spring_x_cm``, ``spring_z_cm``), and the window's mean
+        wrench (``force_x_n``, ``force_z_n``).
+    """
+    windows = []
+    first = max(hold_from - HOLD_WINDOWS_BEFORE * HOLD_WINDOW_PERIODS, 0)
+    for start in range(first, len(rows) - 1, HOLD_WINDOW_PERIODS):
+        end = min(start + HOLD_WINDOW_PERIODS, len(rows) - 1)
+        tip, attractor, command = rows[end, 19:22], rows[end, 7:10], rows[end, 13:16]
+        duration_s = rows[end, 0] - rows[start, 0]
+        windows.append(
+            {
+                "t_s": float(rows[start, 0]),
+                "tip_speed_x_mm_s": float((tip[0] - rows[start, 19]) / duration_s * 1e3),
+                "depth_cm": float((surface_z_m - tip[2]) * 1e2),
+                "spring_x_cm": float((attractor[0] - command[0]) * 1e2),
+                "spring_z_cm": float((attractor[2] - command[2]) * 1e2),
+                "force_x_n": float(np.mean(rows[start:end, 25])),
+                "force_z_n": float(np.mean(rows[start:end, 27])),
+            }
+        )
+    return windows
+
+
+def _print_hold(rows: np.ndarray, hold_from: int, surface_z_m: float) -> None:
+    """How the tip went on after the attractor was held (``hold_windows``)."""
+    print(f"the attractor held from t = {hold_from * CONTROL_PERIOD_S:.2f} s:")
+    print("  t (s)  tip x (mm/s)  depth (cm)  spring x, z (cm)  force x, z (N)")
+    for w in hold_windows(rows, hold_from, surface_z_m):
+        print(
+            f"  {w['t_s']:5.2f}  {w['tip_speed_x_mm_s']:12.2f}  {w['depth_cm']:10.2f}  "
+            f"{w['spring_x_cm']:7.2f} {w['spring_z_cm']:7.2f}  "
+            f"{w['force_x_n']:7.1f} {w['force_z_n']:6.1f}"
+        )
 
 
 def write_series(path: Path, samples: list) -> None:
