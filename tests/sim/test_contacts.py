@@ -76,12 +76,12 @@ def test_each_contact_on_the_plate_is_listed_with_what_its_body_rests_on(make_ba
     assert sum(c.normal_n for c in contacts) == pytest.approx(backend.raw_wrench[2], rel=0.05)
     assert {c.part for c in contacts} <= {"edge", "bottom_under"}
     assert all(c.support_count == 0 and c.support_n == 0.0 and not c.on_box for c in contacts)
-    assert all(c.speed_m_s == 0.0 for c in contacts)
+    assert all(c.speed_m_s == 0.0 and c.spin_rad_s == 0.0 for c in contacts)
 
 
 def test_the_edge_load_is_summed_per_grain_and_written_per_contact(tmp_path):
     def contact(grain: int, part: str, normal_n: float) -> GrainContact:
-        return GrainContact(grain, part, (0.0, 0.01, 0.0), normal_n, 5.0, 3, grain == 2, 0.002)
+        return GrainContact(grain, part, (0.0, 0.01, 0.0), normal_n, 5.0, 3, grain == 2, 0.002, 1.5)
 
     contacts = [contact(1, "edge", 10.0), contact(1, "edge", 5.0), contact(2, "side", 7.0)]
     contacts.append(contact(2, "edge", 1.0))
@@ -93,6 +93,7 @@ def test_the_edge_load_is_summed_per_grain_and_written_per_contact(tmp_path):
     assert (rows[0]["t_s"], rows[0]["grain"], rows[0]["size_mm"]) == ("0.500", "1", "50.0")
     assert (rows[2]["part"], rows[2]["on_box"], rows[2]["size_mm"]) == ("side", "1", "0.0")
     assert (rows[4]["t_s"], rows[4]["y_mm"], rows[4]["speed_mm_s"]) == ("0.502", "10.0", "2.0")
+    assert rows[4]["spin_rad_s"] == "1.500"
 
 
 def test_the_series_holds_each_periods_wrist_and_part_loads(tmp_path):

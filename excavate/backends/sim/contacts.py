@@ -118,6 +118,7 @@ class GrainContact:
         support_count: how many other contacts the grain has.
         on_box: whether one of them is the box or an obstacle (a body that is not a grain).
         speed_m_s: the grain's speed (m/s): a stone wedged against the edge stands still.
+        spin_rad_s: how fast it turns (rad/s): a stone the edge rolls aside turns.
     """
 
     grain: int
@@ -128,6 +129,7 @@ class GrainContact:
     support_count: int
     on_box: bool
     speed_m_s: float
+    spin_rad_s: float
 
 
 def grain_contacts(
@@ -150,7 +152,7 @@ def grain_contacts(
     """
     R, tip = tip_pose[:3, :3], tip_pose[:3, 3]
     contacts = []
-    support: dict[int, tuple[float, int, bool, float]] = {}
+    support: dict[int, tuple[float, int, bool, float, float]] = {}
     for contact in p.getContactPoints(bodyA=arm, linkIndexA=link, physicsClientId=client):
         grain = contact[2]
         if grain not in support:
@@ -158,10 +160,16 @@ def grain_contacts(
                 c for c in p.getContactPoints(bodyA=grain, physicsClientId=client) if c[2] != arm
             ]
             on_box = any(c[2] not in grains for c in others)
-            speed = float(np.linalg.norm(p.getBaseVelocity(grain, physicsClientId=client)[0]))
-            support[grain] = (sum(c[9] for c in others), len(others), on_box, speed)
+            linear, angular = p.getBaseVelocity(grain, physicsClientId=client)
+            support[grain] = (
+                sum(c[9] for c in others),
+                len(others),
+                on_box,
+                float(np.linalg.norm(linear)),
+                float(np.linalg.norm(angular)),
+            )
         local = R.T @ (np.asarray(contact[5]) - tip)
-        support_n, count, on_box, speed = support[grain]
+        support_n, count, on_box, speed, spin = support[grain]
         contacts.append(
             GrainContact(
                 grain,
@@ -172,6 +180,7 @@ def grain_contacts(
                 count,
                 on_box,
                 speed,
+                spin,
             )
         )
     return contacts
@@ -332,6 +341,7 @@ def main(argv: list[str] | None = None) -> None:
         window_t = [s[0] for s in scoop[start : at + 1]]
         write_grains(args.grains, window_t, periods[start : at + 1], sizes_m)
         _print_edge_grains(window_t, periods[start : at + 1], sizes_m)
+        _print_tip_speed(result.rows, window_t[0], window_t[-1])
     if args.freeze_attractor_at_s is not None:
         _print_hold(result.rows, hold_from, condition.scoop.surface_z_m)
 
@@ -387,6 +397,16 @@ def hold_windows(rows: np.ndarray, hold_from: int, surface_z_m: float) -> list[d
     return windows
 
 
+def _print_tip_speed(rows: np.ndarray, start_s: float, end_s: float) -> None:
+    """The tip's mean speed from ``start_s`` to ``end_s`` (the scoop's time series): beside the
+    grains' own speeds, whether a stone moves with the edge or the edge moves past it."""
+    if end_s <= start_s:
+        return
+    first, last = np.searchsorted(rows[:, 0], [start_s, end_s]).clip(max=len(rows) - 1)
+    speed = np.linalg.norm(rows[last, 19:22] - rows[first, 19:22]) / (end_s - start_s)
+    print(f"the tip moved at {speed * 1e3:.1f} mm/s over the window")
+
+
 def _print_hold(rows: np.ndarray, hold_from: int, surface_z_m: float) -> None:
     """How the tip went on after the attractor was held (``hold_windows``)."""
     print(f"the attractor held from t = {hold_from * CONTROL_PERIOD_S:.2f} s:")
@@ -432,7 +452,7 @@ def write_grains(
         writer = csv.writer(out)
         writer.writerow(
             ["t_s", "grain", "size_mm", "part", "x_mm", "y_mm", "z_mm", "normal_n"]
-            + ["support_n", "support_count", "on_box", "speed_mm_s"]
+            + ["support_n", "support_count", "on_box", "speed_mm_s", "spin_rad_s"]
         )
         for t_s, contacts in zip(times_s, periods, strict=True):
             for c in contacts:
@@ -440,7 +460,7 @@ def write_grains(
                     [f"{t_s:.3f}", c.grain, f"{sizes_m.get(c.grain, 0.0) * 1e3:.1f}", c.part]
                     + [f"{v * 1e3:.1f}" for v in c.local_m]
                     + [f"{c.normal_n:.3f}", f"{c.support_n:.3f}", c.support_count, int(c.on_box)]
-                    + [f"{c.speed_m_s * 1e3:.1f}"]
+                    + [f"{c.speed_m_s * 1e3:.1f}", f"{c.spin_rad_s:.3f}"]
                 )
 
 
@@ -484,7 +504,7 @@ def _print_edge_grains(
             f"{earlier_n:.1f} N; on the edge {touching * period_ms:.0f} ms"
             f"{' or more' if touching == len(history) else ''}; held by {c.support_count} contacts, "
             f"{c.support_n:.1f} N{', one on the box' if c.on_box else ''}; moving at "
-            f"{c.speed_m_s * 1e3:.1f} mm/s"
+            f"{c.speed_m_s * 1e3:.1f} mm/s, turning at {c.spin_rad_s:.2f} rad/s"
         )
 
 
