@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -12,6 +13,7 @@ from excavate.backends.sim.contacts import (
     GrainContact,
     edge_load_per_grain,
     hold_windows,
+    main,
     scoop_part,
     write_grains,
     write_series,
@@ -22,6 +24,7 @@ from excavate.config.experiment import PStopLimits
 from .plate import press_on_a_rigid_plate
 
 G = ScoopGeometry()
+PAPER_ABLATION = Path(__file__).resolve().parents[2] / "configs" / "paper_ablation.yaml"
 
 
 @pytest.mark.parametrize(
@@ -131,3 +134,24 @@ def test_hold_windows_read_the_tip_s_speed_depth_and_the_spring_s_stretch():
     for w in windows:
         assert (w["depth_cm"], w["spring_x_cm"], w["spring_z_cm"]) == pytest.approx((3, 5, -3))
         assert (w["force_x_n"], w["force_z_n"]) == pytest.approx((-37.5, 22.5))
+
+
+@pytest.mark.parametrize(
+    ("options", "message"),
+    [
+        (["--freeze-attractor-at-s", "99"], "is after the scoop's end (11.92 s)"),
+        (["--freeze-attractor-at-s", "4", "--hold-s", "0"], "must be positive"),
+        (["--at-s", "4"], "--at-s needs --grains"),
+    ],
+)
+def test_a_replay_option_that_cannot_hold_is_refused_before_any_bed_is_poured(
+    options, message, capsys, monkeypatch
+):
+    def no_backend(*args, **kwargs):
+        raise AssertionError("a backend was made")
+
+    monkeypatch.setattr("excavate.backends.make_backend", no_backend)
+    with pytest.raises(SystemExit) as exit_info:
+        main([str(PAPER_ABLATION), "--condition", "6", *options])
+    assert exit_info.value.code == 2
+    assert message in capsys.readouterr().err

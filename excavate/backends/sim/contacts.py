@@ -270,6 +270,18 @@ def main(argv: list[str] | None = None) -> None:
         for t in scoop_tasks(experiment)
         if t.condition_index == args.condition and t.trial == args.trial
     )
+    trajectory = plan_for(condition, task, Backend.control_period_s)
+    setup = scoop_setup(condition, task, trajectory)
+    policy = None
+    if args.freeze_attractor_at_s is not None:
+        hold_from = int(round(args.freeze_attractor_at_s / Backend.control_period_s))
+        if hold_from >= len(trajectory.t_s):
+            parser.error(
+                f"--freeze-attractor-at-s {args.freeze_attractor_at_s:g} is after the scoop's "
+                f"end ({trajectory.t_s[-1]:.2f} s)"
+            )
+        policy = HeldAttractorPolicy(condition.controller, hold_from)
+        trajectory = _plan_until(trajectory, hold_from, args.hold_s)
     backend = make_backend(
         experiment.backend,
         loaded.terrains[condition.name],
@@ -293,15 +305,6 @@ def main(argv: list[str] | None = None) -> None:
     backend.period_hook = record
     backend.connect()
     try:
-        trajectory = plan_for(condition, task, Backend.control_period_s)
-        setup = scoop_setup(condition, task, trajectory)
-        policy = None
-        if args.freeze_attractor_at_s is not None:
-            hold_from = int(round(args.freeze_attractor_at_s / Backend.control_period_s))
-            if hold_from >= len(trajectory.t_s):
-                parser.error("--freeze-attractor-at-s is after the scoop's end")
-            policy = HeldAttractorPolicy(condition.controller, hold_from)
-            trajectory = _plan_until(trajectory, hold_from, args.hold_s)
         result = run_scoop(backend, condition, trajectory, setup, policy=policy)
         sizes_m = backend.grain_sizes_m()
     finally:
