@@ -15,6 +15,7 @@ from excavate.backends.sim.contacts import (
     hold_windows,
     main,
     scoop_part,
+    scoop_point_speed_m_s,
     write_grains,
     write_series,
 )
@@ -155,3 +156,19 @@ def test_a_replay_option_that_cannot_hold_is_refused_before_any_bed_is_poured(
         main([str(PAPER_ABLATION), "--condition", "6", *options])
     assert exit_info.value.code == 2
     assert message in capsys.readouterr().err
+
+
+def test_the_edge_s_end_moves_with_the_swivel_while_the_tip_stands_still():
+    """The swivel turns the scoop about the vertical through the tip: at 1 rad/s the tip stays put
+    and the edge's end, 37.5 mm across, moves at about 37.5 mm/s (the chord over 0.1 s)."""
+    dt = 0.002
+    t = np.arange(0, 0.2 + dt / 2, dt)
+    rows = np.zeros((len(t), 31))
+    rows[:, 0] = t
+    rows[:, 19:22] = (0.4, 0.0, 0.1)
+    rows[:, 24] = 1.0 * t  # the rotation vector about z
+    assert scoop_point_speed_m_s(rows, 0.05, 0.15, (0.0, 0.0, 0.0)) == pytest.approx(0.0, abs=1e-12)
+    chord = 2 * 0.0375 * np.sin(0.1 / 2) / 0.1
+    assert scoop_point_speed_m_s(rows, 0.05, 0.15, (0.0, 0.0375, 0.0)) == pytest.approx(chord)
+    rows[:, 19] += 0.02 * t  # and the tip along x at 20 mm/s
+    assert scoop_point_speed_m_s(rows, 0.05, 0.15, (0.0, 0.0, 0.0)) == pytest.approx(0.02)

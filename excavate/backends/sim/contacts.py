@@ -34,6 +34,7 @@ from pathlib import Path
 
 import numpy as np
 import pybullet as p
+from scipy.spatial.transform import Rotation
 
 from excavate.backends.sim.scoop import ScoopGeometry
 from excavate.config.sim import CONTROL_PERIOD_S
@@ -343,8 +344,7 @@ def main(argv: list[str] | None = None) -> None:
         start = max(at - GRAIN_WINDOW_PERIODS + 1, 0)
         window_t = [s[0] for s in scoop[start : at + 1]]
         write_grains(args.grains, window_t, periods[start : at + 1], sizes_m)
-        _print_edge_grains(window_t, periods[start : at + 1], sizes_m)
-        _print_tip_speed(result.rows, window_t[0], window_t[-1])
+        _print_edge_grains(window_t, periods[start : at + 1], sizes_m, result.rows)
     if args.freeze_attractor_at_s is not None:
         _print_hold(result.rows, hold_from, condition.scoop.surface_z_m)
 
@@ -400,14 +400,26 @@ def hold_windows(rows: np.ndarray, hold_from: int, surface_z_m: float) -> list[d
     return windows
 
 
-def _print_tip_speed(rows: np.ndarray, start_s: float, end_s: float) -> None:
-    """The tip's mean speed from ``start_s`` to ``end_s`` (the scoop's time series): beside the
-    grains' own speeds, whether a stone moves with the edge or the edge moves past it."""
-    if end_s <= start_s:
-        return
+def scoop_point_speed_m_s(
+    rows: np.ndarray, start_s: float, end_s: float, local_m: tuple[float, float, float]
+) -> float:
+    """How fast a point of the scoop moved from ``start_s`` to ``end_s``: beside a grain's own
+    speed, whether the grain goes with the part of the scoop that touches it.
+
+    Args:
+        rows: the scoop's (n, 31) time series (``ScoopResult.rows``; the measured pose is
+            columns 19-21, position, and 22-24, rotation vector).
+        start_s, end_s: the interval (scoop time, s); ``end_s`` after ``start_s``.
+        local_m: the point in the scoop (tip) frame at both times (m).
+
+    Returns:
+        The distance it moved over the interval's length (m/s): the tip's own speed for
+        ``(0, 0, 0)``; the swivel adds to it towards the edge's ends.
+    """
     first, last = np.searchsorted(rows[:, 0], [start_s, end_s]).clip(max=len(rows) - 1)
-    speed = np.linalg.norm(rows[last, 19:22] - rows[first, 19:22]) / (end_s - start_s)
-    print(f"the tip moved at {speed * 1e3:.1f} mm/s over the window")
+    point = np.asarray(local_m, dtype=float)
+    at = [Rotation.from_rotvec(rows[k, 22:25]).apply(point) + rows[k, 19:22] for k in (first, last)]
+    return float(np.linalg.norm(at[1] - at[0]) / (rows[last, 0] - rows[first, 0]))
 
 
 def _print_hold(rows: np.ndarray, hold_from: int, surface_z_m: float) -> None:
@@ -477,11 +489,19 @@ def edge_load_per_grain(contacts: list[GrainContact]) -> dict[int, float]:
 
 
 def _print_edge_grains(
-    times_s: list[float], periods: list[list[GrainContact]], sizes_m: dict[int, float]
+    times_s: list[float],
+    periods: list[list[GrainContact]],
+    sizes_m: dict[int, float],
+    rows: np.ndarray,
 ) -> None:
-    """The grains that carry the edge at the window's end, and how their load came."""
+    """The grains that carry the edge at the window's end, how their load came, and how fast
+    they and the edge where they touch it moved."""
     if not periods:
         return
+    moved = len(times_s) > 1
+    if moved:
+        tip_mm_s = scoop_point_speed_m_s(rows, times_s[0], times_s[-1], (0.0, 0.0, 0.0)) * 1e3
+        print(f"the tip moved at {tip_mm_s:.1f} mm/s over the window")
     last = periods[-1]
     edge = edge_load_per_grain(last)
     total = sum(edge.values())
@@ -501,13 +521,17 @@ def _print_edge_grains(
         earlier_n = history[-back].get(grain, 0.0)
         c = points[0]
         period_ms = CONTROL_PERIOD_S * 1e3
+        edge_there = ""
+        if moved:
+            edge_m_s = scoop_point_speed_m_s(rows, times_s[0], times_s[-1], c.local_m)
+            edge_there = f"; the edge there {edge_m_s * 1e3:.1f} mm/s"
         print(
             f"  grain {grain} ({sizes_m.get(grain, 0.0) * 1e3:.0f} mm): {load:.1f} N at y "
             f"{y_mm:+.0f} mm, z {z_mm:+.0f} mm; {(back - 1) * period_ms:.0f} ms before "
             f"{earlier_n:.1f} N; on the edge {touching * period_ms:.0f} ms"
             f"{' or more' if touching == len(history) else ''}; held by {c.support_count} contacts, "
             f"{c.support_n:.1f} N{', one on the box' if c.on_box else ''}; moving at "
-            f"{c.speed_m_s * 1e3:.1f} mm/s, turning at {c.spin_rad_s:.2f} rad/s"
+            f"{c.speed_m_s * 1e3:.1f} mm/s, turning at {c.spin_rad_s:.2f} rad/s{edge_there}"
         )
 
 
