@@ -479,6 +479,9 @@ def _cpu() -> dict[str, Any]:
         "numpy_simd": simd,
         "openblas_core": _openblas_core(),
         "openblas_coretype_env": os.environ.get("OPENBLAS_CORETYPE"),
+        # numpy_simd lists what the CPU has; these say what numpy was allowed to use of it.
+        "numpy_enable_cpu_features_env": os.environ.get("NPY_ENABLE_CPU_FEATURES"),
+        "numpy_disable_cpu_features_env": os.environ.get("NPY_DISABLE_CPU_FEATURES"),
     }
 
 

@@ -33,7 +33,9 @@ def loaded(tmp_path):
     return load_experiment(p)
 
 
-def test_run_folder_holds_config_meta_records_and_summary(tmp_path, loaded):
+def test_run_folder_holds_config_meta_records_and_summary(tmp_path, loaded, monkeypatch):
+    monkeypatch.setenv("NPY_ENABLE_CPU_FEATURES", "X86_V3")  # a replay of an AVX2 machine's run
+    monkeypatch.delenv("NPY_DISABLE_CPU_FEATURES", raising=False)
     run_dir = tmp_path / "run"
     outcome = run_experiment(loaded, run_dir, backend_factory=fake_factory(0.5), cache_dir=tmp_path)
     assert outcome.status == "completed" and outcome.ran == 4
@@ -42,7 +44,18 @@ def test_run_folder_holds_config_meta_records_and_summary(tmp_path, loaded):
     assert {"git_commit", "excavate"} <= set(meta["code"]) and "numpy" in meta["versions"]
     # what decides a chaotic scoop's last bits on this host (docs/simulator.md, Determinism)
     cpu = meta["host"]["cpu"]
-    assert {"model", "numpy_simd", "openblas_core", "openblas_coretype_env"} == set(cpu)
+    assert {
+        "model",
+        "numpy_simd",
+        "openblas_core",
+        "openblas_coretype_env",
+        "numpy_enable_cpu_features_env",
+        "numpy_disable_cpu_features_env",
+    } == set(cpu)
+    assert (cpu["numpy_enable_cpu_features_env"], cpu["numpy_disable_cpu_features_env"]) == (
+        "X86_V3",
+        None,
+    )
     assert cpu["numpy_simd"] is None or "SSE2" in cpu["numpy_simd"] or "ASIMD" in cpu["numpy_simd"]
     assert (run_dir / "config.yaml").is_file() and (run_dir / "terrains" / "imp.yaml").is_file()
     records = load_records(run_dir)
