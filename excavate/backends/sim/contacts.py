@@ -39,6 +39,7 @@ from scipy.spatial.transform import Rotation
 from excavate.backends.sim.scoop import ScoopGeometry
 from excavate.config.sim import CONTROL_PERIOD_S
 from excavate.control.loop import SETTLE_S
+from excavate.records import TIMESERIES_COLUMNS
 from excavate.trajectory import Trajectory
 
 PARTS = ("edge", "bottom_under", "bottom_inside", "side", "back", "handle")
@@ -54,6 +55,14 @@ EARLIER_PERIODS = 25
 #: this many windows before the freeze.
 HOLD_WINDOW_PERIODS = 50
 HOLD_WINDOWS_BEFORE = 2
+#: Where each field of the time series sits in ``ScoopResult.rows`` (the CSV's columns less
+#: ``phase``), and the slices this module reads.
+_ROW_COLUMN = {name: i for i, name in enumerate(c for c in TIMESERIES_COLUMNS if c != "phase")}
+_ATTRACTOR_XYZ = slice(_ROW_COLUMN["att_x_m"], _ROW_COLUMN["att_z_m"] + 1)
+_COMMAND_XYZ = slice(_ROW_COLUMN["cmd_x_m"], _ROW_COLUMN["cmd_z_m"] + 1)
+_MEASURED_XYZ = slice(_ROW_COLUMN["meas_x_m"], _ROW_COLUMN["meas_z_m"] + 1)
+_MEASURED_ROTVEC = slice(_ROW_COLUMN["meas_rx_rad"], _ROW_COLUMN["meas_rz_rad"] + 1)
+_FORCE_X, _FORCE_Z = _ROW_COLUMN["fx_n"], _ROW_COLUMN["fz_n"]
 
 
 def scoop_part(local: np.ndarray, geometry: ScoopGeometry) -> str:
@@ -384,17 +393,20 @@ def hold_windows(rows: np.ndarray, hold_from: int, surface_z_m: float) -> list[d
     first = max(hold_from - HOLD_WINDOWS_BEFORE * HOLD_WINDOW_PERIODS, 0)
     for start in range(first, len(rows) - 1, HOLD_WINDOW_PERIODS):
         end = min(start + HOLD_WINDOW_PERIODS, len(rows) - 1)
-        tip, attractor, command = rows[end, 19:22], rows[end, 7:10], rows[end, 13:16]
+        tip, attractor = rows[end, _MEASURED_XYZ], rows[end, _ATTRACTOR_XYZ]
+        command = rows[end, _COMMAND_XYZ]
         duration_s = rows[end, 0] - rows[start, 0]
         windows.append(
             {
                 "t_s": float(rows[start, 0]),
-                "tip_speed_x_mm_s": float((tip[0] - rows[start, 19]) / duration_s * 1e3),
+                "tip_speed_x_mm_s": float(
+                    (tip[0] - rows[start, _MEASURED_XYZ][0]) / duration_s * 1e3
+                ),
                 "depth_cm": float((surface_z_m - tip[2]) * 1e2),
                 "spring_x_cm": float((attractor[0] - command[0]) * 1e2),
                 "spring_z_cm": float((attractor[2] - command[2]) * 1e2),
-                "force_x_n": float(np.mean(rows[start:end, 25])),
-                "force_z_n": float(np.mean(rows[start:end, 27])),
+                "force_x_n": float(np.mean(rows[start:end, _FORCE_X])),
+                "force_z_n": float(np.mean(rows[start:end, _FORCE_Z])),
             }
         )
     return windows
@@ -407,8 +419,8 @@ def scoop_point_speed_m_s(
     speed, whether the grain goes with the part of the scoop that touches it.
 
     Args:
-        rows: the scoop's (n, 31) time series (``ScoopResult.rows``; the measured pose is
-            columns 19-21, position, and 22-24, rotation vector).
+        rows: the scoop's (n, 31) time series (``ScoopResult.rows``; it reads the measured
+            pose, ``meas_*``).
         start_s, end_s: the interval (scoop time, s); ``end_s`` after ``start_s``.
         local_m: the point in the scoop (tip) frame at both times (m).
 
@@ -418,7 +430,10 @@ def scoop_point_speed_m_s(
     """
     first, last = np.searchsorted(rows[:, 0], [start_s, end_s]).clip(max=len(rows) - 1)
     point = np.asarray(local_m, dtype=float)
-    at = [Rotation.from_rotvec(rows[k, 22:25]).apply(point) + rows[k, 19:22] for k in (first, last)]
+    at = [
+        Rotation.from_rotvec(rows[k, _MEASURED_ROTVEC]).apply(point) + rows[k, _MEASURED_XYZ]
+        for k in (first, last)
+    ]
     return float(np.linalg.norm(at[1] - at[0]) / (rows[last, 0] - rows[first, 0]))
 
 
